@@ -116,6 +116,11 @@ class FEModel:
         """Σ η_r K_r: the imaginary part of the hysteretic stiffness."""
         return sum(m.eta * m.E * self._Khat[r] for r, m in self.materials.items()).tocsr()
 
+    def uniform_eta(self) -> float | None:
+        """The loss factor if every region has the same one (then K_η = ηK), else None."""
+        etas = {m.eta for m in self.materials.values()}
+        return etas.pop() if len(etas) == 1 else None
+
     @property
     def M(self) -> sp.csr_matrix:
         return self.region_mass()

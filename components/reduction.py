@@ -93,33 +93,51 @@ class BoundaryBlock:
 
 @dataclass
 class ReducedModel:
-    """Reduced substructure: generalised coordinates q = [q_Σ (boundary), q_Λ (modal)]."""
+    """Reduced substructure: generalised coordinates q = [q_Σ (boundary), q_Λ (modal)].
+
+    Stored by blocks (Eq 4.10): boundary blocks S_ΣΣ, S^η_ΣΣ, W_ΣΣ; coupling blocks S^η_ΣΛ,
+    W_ΣΛ (S_ΣΛ = 0 for static constraint modes); modal block S_ΛΛ = diag(ω_n²), W_ΛΛ = I and
+    S^η_ΛΛ, diagonal (a vector) when the loss factor is uniform, else a full matrix.
+    """
 
     name: str
     method: str
     blocks: list[BoundaryBlock]
-    S: np.ndarray
-    S_eta: np.ndarray
-    W: np.ndarray
-    G: dict[str, np.ndarray]
+    S_bb: np.ndarray
+    Se_bb: np.ndarray
+    W_bb: np.ndarray
+    Se_bi: np.ndarray
+    W_bi: np.ndarray
     omega2: np.ndarray
+    Se_ii: np.ndarray  # (m,) diagonal or (m, m)
+    G: dict[str, np.ndarray]
     basis: np.ndarray | None = None  # Θ on the free DOFs (n_free, n)
     free_dofs: np.ndarray | None = None
     ndof_fe: int = 0
     timings: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        self.nb = sum(b.size for b in self.blocks)
-        m = self.S.shape[0] - self.nb
-        ii = slice(self.nb, None)
-        off = lambda X: np.abs(X - np.diag(np.diag(X))).max(initial=0.0)  # noqa: E731
-        scale = max(np.abs(self.S[ii, ii]).max(initial=0.0), 1e-300)
-        self.diagonal = m == 0 or (off(self.S_eta[ii, ii]) <= 1e-10 * scale and off(self.S[ii, ii]) <= 1e-10 * scale
-                                   and off(self.W[ii, ii]) <= 1e-10)
+        self.nb = self.S_bb.shape[0]
+        self.diagonal = self.Se_ii.ndim == 1
 
     @property
     def n_modes(self) -> int:
-        return self.S.shape[0] - self.nb
+        return len(self.omega2)
+
+    @property
+    def S(self) -> np.ndarray:
+        """Full projected stiffness ΘᵀKΘ (Eq 4.8), dense."""
+        return np.block([[self.S_bb, np.zeros_like(self.W_bi)], [np.zeros_like(self.W_bi.T), np.diag(self.omega2)]])
+
+    @property
+    def S_eta(self) -> np.ndarray:
+        Se_ii = np.diag(self.Se_ii) if self.diagonal else self.Se_ii
+        return np.block([[self.Se_bb, self.Se_bi], [self.Se_bi.T, Se_ii]])
+
+    @property
+    def W(self) -> np.ndarray:
+        """Full projected mass ΘᵀMΘ (Eq 4.8), dense."""
+        return np.block([[self.W_bb, self.W_bi], [self.W_bi.T, np.eye(self.n_modes)]])
 
     def block(self, name: str) -> BoundaryBlock:
         for b in self.blocks:
@@ -128,20 +146,26 @@ class ReducedModel:
         raise InputError(f"component {self.name!r} has no interface {name!r} "
                          f"(it has {[b.name for b in self.blocks]})")
 
-    def _A(self, omega: float) -> np.ndarray:
-        return self.S + 1j * self.S_eta - omega**2 * self.W
+    def _blocks_at(self, omega: float):
+        w2 = omega**2
+        A_bb = self.S_bb + 1j * self.Se_bb - w2 * self.W_bb
+        A_bi = 1j * self.Se_bi - w2 * self.W_bi
+        if self.diagonal:
+            A_ii = self.omega2 + 1j * self.Se_ii - w2
+        else:
+            A_ii = np.diag(self.omega2 - w2) + 1j * self.Se_ii
+        return A_bb, A_bi, A_ii
 
-    def _inner_solve(self, A: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-        nb = self.nb
+    def _inner_solve(self, A_ii, rhs):
         if self.n_modes == 0:
             return np.zeros((0,) + rhs.shape[1:], complex)
         if self.diagonal:
-            return rhs / np.diag(A)[nb:][:, None]
-        return np.linalg.solve(A[nb:, nb:], rhs)
+            return rhs / A_ii.reshape((-1,) + (1,) * (rhs.ndim - 1))
+        return np.linalg.solve(A_ii, rhs)
 
     def load_vector(self, load: str | None) -> np.ndarray:
         if load is None or load not in self.G:
-            return np.zeros(self.S.shape[0])
+            return np.zeros(self.nb + self.n_modes)
         return self.G[load]
 
     def dynamic_stiffness(self, f_hz, load: str | None = None):
@@ -152,18 +176,17 @@ class ReducedModel:
         D = np.empty((len(f_hz), nb, nb), complex)
         T = np.empty((len(f_hz), nb), complex)
         for k, f in enumerate(f_hz):
-            A = self._A(2 * np.pi * f)
-            X = self._inner_solve(A, np.column_stack([A[nb:, :nb], g[nb:]]))
-            D[k] = A[:nb, :nb] - A[:nb, nb:] @ X[:, :nb]
-            T[k] = -(g[:nb] - A[:nb, nb:] @ X[:, nb])
+            A_bb, A_bi, A_ii = self._blocks_at(2 * np.pi * f)
+            X = self._inner_solve(A_ii, np.column_stack([A_bi.T, g[nb:]]))
+            D[k] = A_bb - A_bi @ X[:, :nb]
+            T[k] = -(g[:nb] - A_bi @ X[:, nb])
         return D, T
 
     def recover(self, f_hz: float, q_b: np.ndarray, load: str | None = None) -> np.ndarray:
         """Full generalised coordinates q for boundary motion q_b at one frequency."""
-        A = self._A(2 * np.pi * f_hz)
-        nb = self.nb
+        _, A_bi, A_ii = self._blocks_at(2 * np.pi * f_hz)
         g = self.load_vector(load)
-        q_i = self._inner_solve(A, (g[nb:] - A[nb:, :nb] @ q_b)[:, None])[:, 0]
+        q_i = self._inner_solve(A_ii, g[self.nb:] - A_bi.T @ q_b)
         return np.concatenate([q_b, q_i])
 
     def displacement(self, q: np.ndarray) -> np.ndarray:
@@ -176,7 +199,9 @@ class ReducedModel:
 
     def mass_matrix_rms(self, q: np.ndarray, mass: float) -> float:
         """Spatial RMS displacement magnitude sqrt(∫|u|²ρ dV / m) = sqrt(qᴴWq / m)."""
-        return float(np.sqrt(max(np.real(np.conj(q) @ (self.W @ q)), 0.0) / mass))
+        qb, qi = q[: self.nb], q[self.nb:]
+        e = np.conj(qb) @ (self.W_bb @ qb) + 2 * np.conj(qb) @ (self.W_bi @ qi) + np.vdot(qi, qi)
+        return float(np.sqrt(max(np.real(e), 0.0) / mass))
 
 
 def _inner_modes(K_ii, M_ii, factor, modes, freq_limit):
@@ -209,13 +234,17 @@ def _inner_modes(K_ii, M_ii, factor, modes, freq_limit):
 
 
 def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_limit: float | None = None,
-                  keep_basis: bool = True) -> ReducedModel:
+                  keep_basis: bool = True, load_modes: bool = True) -> ReducedModel:
     """Reduce ``sub`` by Craig–Bampton (Eq 4.2–4.10).
 
     interface : ``"uci"`` — six rigid constraint modes per interface (CB-UCI);
                 ``"nodal"`` — one constraint mode per interface DOF (classic CB, Ψ_Σ = I).
     modes     : ``"all"`` (dense eigen solve), a number of inner modes, or ``None`` with
                 ``freq_limit`` [Hz] — keep every inner mode below it (e.g. 1.5–2 × f_max).
+    load_modes: with a truncated set, add one static load-correction mode per internal load case
+                (:func:`_add_load_modes`); without it a loaded, sparsely-moded part (the test
+                structure's cross has 3 fixed-interface modes below 2 kHz) loses the static
+                flexibility of its discarded modes at the load.
     Raises :class:`ModelError` if the inner problem (all interfaces and fixed nodes clamped)
     is unconstrained.
     """
@@ -279,26 +308,55 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
         raise ModelError(f"substructure {sub.name!r}: the inner problem has a zero-frequency mode "
                          f"(ω² = {w2[0]:.3g}): its interfaces and fixed nodes do not prevent every rigid motion")
     phi = phi / np.sqrt(np.einsum("ij,ij->j", phi, M_ii @ phi))
+
+    if load_modes and modes != "all" and sub.loads:
+        w2, phi = _add_load_modes(K_ii, M_ii, fac, phi, [f[free][i_idx] for f in sub.loads.values()])
     fac.close()
 
     t = time.perf_counter()
-    theta = np.zeros((free.size, nb + len(w2)))
-    theta[s_idx, :nb] = psi_S
-    theta[i_idx, :nb] = psi_L
-    theta[i_idx, nb:] = phi
+    psi = np.zeros((free.size, nb))
+    psi[s_idx] = psi_S
+    psi[i_idx] = psi_L
     sym = lambda X: 0.5 * (X + X.T)  # noqa: E731
-    S = sym(theta.T @ (K @ theta))
-    Se = sym(theta.T @ (Ke @ theta))
-    W = sym(theta.T @ (M @ theta))
-    # exact structure of the modal block (Eq 4.10): W_ΛΛ = I, S_ΛΛ = diag(ω²), S_ΣΛ = 0
-    W[nb:, nb:] = np.eye(len(w2))
-    S[nb:, nb:] = np.diag(w2)
-    S[:nb, nb:] = S[nb:, :nb] = 0.0
-    G = {name: theta.T @ f[free] for name, f in sub.loads.items()}
+    eta = model.uniform_eta()
+    S_bb = sym(psi.T @ (K @ psi))
+    W_bb = sym(psi.T @ (M @ psi))
+    W_bi = psi.T @ (M[:, i_idx] @ phi)
+    if eta is not None:  # K_η = ηK: S^η = ηS exactly, modal block diagonal
+        Se_bb, Se_bi, Se_ii = eta * S_bb, np.zeros_like(W_bi), eta * w2
+    else:
+        KeP = Ke[:, i_idx] @ phi
+        Se_bb, Se_bi, Se_ii = sym(psi.T @ (Ke @ psi)), psi.T @ KeP, sym(phi.T @ KeP[i_idx])
+    G = {name: np.concatenate([psi.T @ f[free], phi.T @ f[free][i_idx]]) for name, f in sub.loads.items()}
+    theta = np.hstack([psi, _embed(phi, i_idx, free.size)]) if keep_basis else None
     timings["projection"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
-    return ReducedModel(sub.name, f"cb-{interface}", blocks, S, Se, W, G, w2,
-                        theta if keep_basis else None, free, model.ndof, timings)
+    return ReducedModel(sub.name, f"cb-{interface}", blocks, S_bb, Se_bb, W_bb, Se_bi, W_bi, w2, Se_ii, G,
+                        theta, free, model.ndof, timings)
+
+
+def _embed(phi, rows, n):
+    out = np.zeros((n, phi.shape[1]))
+    out[rows] = phi
+    return out
+
+
+def _add_load_modes(K_ii, M_ii, fac, phi, loads):
+    """Static load correction for a truncated modal set: append K_ΛΛ⁻¹ f_Λ for each internal
+    load case, then re-diagonalise the span by Rayleigh–Ritz so that W_ΛΛ = I and S_ΛΛ stays
+    diagonal. Restores the static flexibility of the discarded modes at the load."""
+    extra = np.column_stack([fac.solve(f) for f in loads])
+    extra /= np.sqrt(np.einsum("ij,ij->j", extra, M_ii @ extra))
+    V = np.hstack([phi, extra])
+    Kr, Mr = V.T @ (K_ii @ V), V.T @ (M_ii @ V)
+    # drop directions already spanned (the load may be nearly in span(Φ))
+    d, Q = np.linalg.eigh(0.5 * (Mr + Mr.T))
+    keep = d > 1e-10 * d.max()
+    T = Q[:, keep] / np.sqrt(d[keep])
+    w2, Z = sla.eigh(T.T @ Kr @ T)
+    return w2, V @ (T @ Z)
+
+
 
 
 def frequency_response(model: FEModel, fixed_nodes, f_hz, loads: np.ndarray, progress=None) -> np.ndarray:

@@ -1,0 +1,52 @@
+"""The ``uci`` command line. User errors print one clear line and exit with status 2."""
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+
+from components.errors import UCIError
+
+
+def _cms_study(args) -> int:
+    from . import cms_study
+
+    settings = cms_study.QUICK if args.quick else cms_study.DEFAULT
+    f, responses, rows = cms_study.run(settings, progress=not args.no_progress)
+    cms_study.write_outputs(args.out, f, responses, rows, settings)
+    worst = {}
+    for method, modes, _e, band, err in rows:
+        worst[(method, modes)] = max(worst.get((method, modes), 0.0), float(err))
+    print(f"wrote {args.out}/cms_study.csv, cms_study.png, response.png, cms_study.h5")
+    for (method, modes), err in worst.items():
+        print(f"  {method:>3} {modes:>9}: worst band relative difference {err:.2e}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="uci", description="Substructuring with undeformed coupling interfaces")
+    sub = p.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("cms-study", help="CB vs CB-UCI vs direct FE on the test structure (thesis Fig 4.3/4.4)")
+    c.add_argument("--out", required=True, help="output folder")
+    c.add_argument("--quick", action="store_true", help="coarse version (under a minute)")
+    c.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    c.set_defaults(func=_cms_study)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("default")
+            return args.func(args)
+    except UCIError as exc:
+        print(f"uci: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("uci: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
