@@ -1,0 +1,85 @@
+"""Model checks that any component's D(ω) must pass (reusable by every later component).
+
+* **Rigid body** (grounding): a free component's static stiffness D(0) annihilates every
+  consistent rigid motion of all its interfaces — for a body motion (t, θ) about the origin,
+  interface i with reference point x_i and axes R_i moves by
+  U_i = [R_iᵀ(t + θ × x_i), R_iᵀθ]. Also: the strain energy ½ ΨᵀKΨ of a rigid field is ≈ 0.
+* **Reciprocity**: D = Dᵀ.
+* **Passivity**: Im D ⪰ 0 for ω > 0 (time dependence e^{+iωt}; the power absorbed at
+  interface motion U is ½ ω Uᴴ (Im D) U ≥ 0).
+
+Each check returns a :class:`CheckResult`; ``.require()`` raises :class:`ModelError`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ModelError
+
+
+@dataclass
+class CheckResult:
+    name: str
+    passed: bool
+    value: float
+    tol: float
+    detail: str = ""
+
+    def require(self) -> "CheckResult":
+        if not self.passed:
+            raise ModelError(f"{self.name} check failed: {self.detail} ({self.value:.3g} > tolerance {self.tol:.1g})")
+        return self
+
+
+def rigid_interface_motions(blocks) -> np.ndarray:
+    """(n_Σ, 6) interface displacements of the six unit rigid-body motions of the component."""
+    cols = []
+    for b in blocks:
+        if b.kind != "uci":
+            raise ModelError(f"rigid-body check needs UCI interfaces ({b.name!r} is {b.kind})")
+        R, x = b.axes, b.ref_point
+        skew = np.array([[0.0, -x[2], x[1]], [x[2], 0.0, -x[0]], [-x[1], x[0], 0.0]])  # skew @ θ = x × θ
+        block = np.zeros((6, 6))
+        block[:3, :3] = R.T
+        block[:3, 3:] = -R.T @ skew  # θ × x = −x × θ
+        block[3:, 3:] = R.T
+        cols.append(block)
+    return np.vstack(cols)
+
+
+def rigid_body(D0: np.ndarray, blocks, tol: float = 1e-6) -> CheckResult:
+    """‖D(0) U_rigid‖ / (‖D(0)‖ ‖U_rigid‖) for the six rigid motions (should be ≈ 0)."""
+    U = rigid_interface_motions(blocks)
+    D0 = np.asarray(D0)
+    val = float(np.linalg.norm(D0 @ U) / (np.linalg.norm(D0) * np.linalg.norm(U)))
+    return CheckResult("rigid-body", val <= tol, val, tol,
+                       "D(0) does not annihilate rigid motions: the component is grounded or its interfaces inconsistent")
+
+
+def strain_energy_of_rigid_motion(K, psi: np.ndarray, M=None, tol: float = 1e-9) -> CheckResult:
+    """max_k ψ_kᵀKψ_k relative to the mean stiffness scale ‖K‖·‖ψ‖²: ≈ 0 for rigid fields ψ."""
+    e = np.abs(np.einsum("ik,ik->k", psi, K @ psi))
+    scale = abs(K).max() * np.einsum("ik,ik->k", psi, psi)
+    val = float((e / scale).max())
+    return CheckResult("rigid strain energy", val <= tol, val, tol, "a rigid motion stores strain energy")
+
+
+def reciprocity(D: np.ndarray, tol: float = 1e-8) -> CheckResult:
+    """max over frequencies of ‖D − Dᵀ‖ / ‖D‖."""
+    D = np.asarray(D).reshape((-1,) + np.shape(D)[-2:])
+    val = float(max(np.linalg.norm(d - d.T) / max(np.linalg.norm(d), 1e-300) for d in D))
+    return CheckResult("reciprocity", val <= tol, val, tol, "D is not symmetric")
+
+
+def passivity(D: np.ndarray, tol: float = 1e-9) -> CheckResult:
+    """−min eig(Im D) / max |eig(Im D)| over frequencies (should be ≤ tol)."""
+    D = np.asarray(D).reshape((-1,) + np.shape(D)[-2:])
+    worst = 0.0
+    for d in D:
+        h = 0.5 * (d.imag + d.imag.T)
+        ev = np.linalg.eigvalsh(h)
+        scale = max(np.abs(np.linalg.eigvalsh(0.5 * (d.real + d.real.T))).max(), np.abs(ev).max(), 1e-300)
+        worst = max(worst, -ev.min() / scale)
+    return CheckResult("passivity", worst <= tol, worst, tol, "Im D has a negative eigenvalue: the component is active")
