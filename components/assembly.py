@@ -115,18 +115,25 @@ class Assembly:
         bad = ~np.isfinite(Dg).all(axis=(1, 2)) | ~np.isfinite(Tg).all(axis=1)
         if bad.any():
             raise ModelError(f"non-finite dynamic stiffness at {f_hz[bad][0]:g} Hz")
+        # singular (ungrounded / mechanism): smallest singular value of D scaled by each DOF's own
+        # stiffness-and-inertia scale diag(S_ΣΣ) + max(ω², ω₁²) diag(W_ΣΣ) (ω₁: the component's first
+        # inner mode). A free body's D(0) is ~0 in every direction, so cond(D) alone misses it.
+        w2 = (2 * np.pi * f_hz) ** 2
+        diag = np.zeros((len(f_hz), self.n))
+        for name, c in self.components.items():
+            w_ref = np.maximum(w2, c.omega2[0] if c.n_modes else 0.0)
+            diag[:, self.maps[name]] += np.abs(np.diag(c.S_bb)) + w_ref[:, None] * np.abs(np.diag(c.W_bb))
+        if self.n <= 400 and np.all(diag > 0):
+            d = 1.0 / np.sqrt(diag)
+            smin = np.linalg.svd(d[:, :, None] * Dg * d[:, None, :], compute_uv=False)[:, -1]
+            k = np.flatnonzero(smin < 1e-10)
+            if k.size:
+                raise ModelError(f"the assembled dynamic stiffness is singular at {f_hz[k[0]]:g} Hz "
+                                 f"(scaled smallest singular value {smin[k[0]]:.2g}): "
+                                 "the coupled structure is not grounded or has a free mechanism")
         try:
             U = np.linalg.solve(Dg, -Tg[..., None])[..., 0]
         except np.linalg.LinAlgError:
-            for k in range(len(f_hz)):
-                if np.linalg.matrix_rank(Dg[k]) < self.n:
-                    raise ModelError(f"the assembled dynamic stiffness is singular at {f_hz[k]:g} Hz: "
-                                     "the coupled structure is not grounded or has a free mechanism") from None
-            raise
-        cond = np.linalg.cond(Dg) if self.n <= 300 else np.zeros(len(f_hz))  # O(n³) SVD: small systems
-        if np.any(cond > 1e14):
-            k = int(np.argmax(cond))
-            raise ModelError(f"the assembled dynamic stiffness is singular at {f_hz[k]:g} Hz "
-                             f"(condition number {cond[k]:.2g}): the coupled structure is not grounded "
-                             "or has a free mechanism")
+            raise ModelError("the assembled dynamic stiffness is singular at some frequency in "
+                             f"{f_hz.min():g}–{f_hz.max():g} Hz: the coupled structure is not grounded") from None
         return AssemblyResult(f_hz, U, self)

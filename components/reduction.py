@@ -169,17 +169,31 @@ class ReducedModel:
         return self.G[load]
 
     def dynamic_stiffness(self, f_hz, load: str | None = None):
-        """D(ω) (n_f, n_Σ, n_Σ) and T(ω) (n_f, n_Σ) for frequencies in Hz (Eq 5.1)."""
+        """D(ω) (n_f, n_Σ, n_Σ) and T(ω) (n_f, n_Σ) for frequencies in Hz (Eq 5.1).
+
+        The last result is memoised on (frequencies, load): a component reused unchanged in a
+        parameter study (a steel part while the rubber varies) is condensed once.
+        """
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
+        key = (f_hz.tobytes(), load)
+        memo = getattr(self, "_memo", None)
+        if memo is not None and memo[0] == key:
+            return memo[1], memo[2]
         nb = self.nb
         g = self.load_vector(load)
         D = np.empty((len(f_hz), nb, nb), complex)
         T = np.empty((len(f_hz), nb), complex)
         for k, f in enumerate(f_hz):
             A_bb, A_bi, A_ii = self._blocks_at(2 * np.pi * f)
-            X = self._inner_solve(A_ii, np.column_stack([A_bi.T, g[nb:]]))
-            D[k] = A_bb - A_bi @ X[:, :nb]
-            T[k] = -(g[:nb] - A_bi @ X[:, nb])
+            if self.diagonal:  # A_ΣΛ A_ΛΛ⁻¹ by scaling columns
+                Y = A_bi / A_ii if self.n_modes else np.zeros_like(A_bi)
+                D[k] = A_bb - Y @ A_bi.T
+                T[k] = -(g[:nb] - Y @ g[nb:])
+            else:
+                X = np.linalg.solve(A_ii, np.column_stack([A_bi.T, g[nb:]]))
+                D[k] = A_bb - A_bi @ X[:, :nb]
+                T[k] = -(g[:nb] - A_bi @ X[:, nb])
+        self._memo = (key, D, T)
         return D, T
 
     def recover(self, f_hz: float, q_b: np.ndarray, load: str | None = None) -> np.ndarray:
@@ -234,13 +248,16 @@ def _inner_modes(K_ii, M_ii, factor, modes, freq_limit):
 
 
 def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_limit: float | None = None,
-                  keep_basis: bool = True, load_modes: bool = True) -> ReducedModel:
+                  keep_basis: bool = True, load_modes: bool = True, inner_cache: dict | None = None) -> ReducedModel:
     """Reduce ``sub`` by Craig–Bampton (Eq 4.2–4.10).
 
     interface : ``"uci"`` — six rigid constraint modes per interface (CB-UCI);
                 ``"nodal"`` — one constraint mode per interface DOF (classic CB, Ψ_Σ = I).
     modes     : ``"all"`` (dense eigen solve), a number of inner modes, or ``None`` with
                 ``freq_limit`` [Hz] — keep every inner mode below it (e.g. 1.5–2 × f_max).
+    inner_cache: optional dict shared between calls: the fixed-interface modes depend only on which
+                DOFs are clamped, identical for classic CB and CB-UCI of the same substructure, so
+                they are computed once per (substructure, modes) and reused.
     load_modes: with a truncated set, add one static load-correction mode per internal load case
                 (:func:`_add_load_modes`); without it a loaded, sparsely-moded part (the test
                 structure's cross has 3 fixed-interface modes below 2 kHz) loses the static
@@ -300,7 +317,12 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
     psi_L = psi_L.reshape(i_idx.size, -1)
     timings["constraint_modes"] = time.perf_counter() - t
     t = time.perf_counter()
-    w2, phi = _inner_modes(K_ii, M_ii, fac, modes, freq_limit)
+    key = (sub.name, id(model), tuple(sorted(model.materials.items())), str(modes), freq_limit,
+           hash(s_idx.tobytes()), hash(free.tobytes()))
+    if inner_cache is not None and key in inner_cache:
+        w2, phi = inner_cache[key]
+    else:
+        w2, phi = _inner_modes(K_ii, M_ii, fac, modes, freq_limit)
     timings["eigen"] = time.perf_counter() - t
     # unconstrained check: a (near-)zero fixed-interface eigenvalue is a rigid motion of Λ
     lam_ref = max(float(np.abs(K_ii.diagonal() / M_ii.diagonal()).max()), 1e-300)
@@ -308,6 +330,8 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
         raise ModelError(f"substructure {sub.name!r}: the inner problem has a zero-frequency mode "
                          f"(ω² = {w2[0]:.3g}): its interfaces and fixed nodes do not prevent every rigid motion")
     phi = phi / np.sqrt(np.einsum("ij,ij->j", phi, M_ii @ phi))
+    if inner_cache is not None:
+        inner_cache[key] = (w2, phi)
 
     if load_modes and modes != "all" and sub.loads:
         w2, phi = _add_load_modes(K_ii, M_ii, fac, phi, [f[free][i_idx] for f in sub.loads.values()])

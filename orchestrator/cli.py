@@ -10,7 +10,9 @@ from components.errors import UCIError
 
 def _cms_study(args) -> int:
     from . import cms_study
+    from .io import prepare_output_folder
 
+    prepare_output_folder(args.out)
     settings = cms_study.QUICK if args.quick else cms_study.DEFAULT
     f, responses, rows = cms_study.run(settings, progress=not args.no_progress)
     cms_study.write_outputs(args.out, f, responses, rows, settings)

@@ -69,14 +69,15 @@ def run(settings: StudySettings, progress: bool = True):
     variants = [(m, k) for m in ("cb", "uci") for k in ("all", "truncated")]
     total = len(settings.e_rels) * (len(f) + len(variants))
     bar = tqdm(total=total, desc="cms-study", unit="step", disable=not progress)
-    cache = {}
+    cache, inner = {}, {}
 
     def reduce(name, method, modes):
         sub = structure.substructures[name]
         iface = "nodal" if method == "cb" else "uci"
+        kw = dict(keep_basis=False, inner_cache=inner)
         if modes == "all":
-            return craig_bampton(sub, iface, modes="all")
-        return craig_bampton(sub, iface, modes=None, freq_limit=settings.mode_factor * F_MAX)
+            return craig_bampton(sub, iface, modes="all", **kw)
+        return craig_bampton(sub, iface, modes=None, freq_limit=settings.mode_factor * F_MAX, **kw)
 
     responses, rows = {}, []
     for e_rel in settings.e_rels:

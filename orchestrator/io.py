@@ -23,6 +23,20 @@ def atomic_path(path: str | os.PathLike):
             os.remove(tmp)
 
 
+def prepare_output_folder(path) -> str:
+    """Create the output folder up front, so a bad ``--out`` fails before any computation."""
+    from components.errors import InputError
+
+    path = os.fspath(path)
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create output folder {path!r}: {exc.strerror}") from None
+    if not os.access(path, os.W_OK):
+        raise InputError(f"output folder {path!r} is not writable")
+    return path
+
+
 def write_csv(path, header: list[str], rows) -> None:
     import csv
 

@@ -1,0 +1,76 @@
+"""Assembly by interface compatibility, non-conforming meshes, assembly errors."""
+import numpy as np
+import pytest
+
+from components import test_structure as ts
+from components.assembly import Assembly
+from components.errors import InputError, InterfaceError, ModelError
+from components.reduction import craig_bampton, frequency_response
+
+F = np.array([5.0, 60.0, 300.0, 800.0])
+
+
+def _rms(red, res, mass):
+    return np.array([red["sub3"].mass_matrix_rms(q, mass) for q in res.component_coordinates("sub3", "F")])
+
+
+def _direct_rms(structure, f):
+    u = frequency_response(structure.full, structure.full_fixed, f, structure.full_load)
+    Mc = structure.full.region_mass(["sub3"])
+    return np.sqrt(np.real(np.einsum("fi,fi->f", np.conj(u), (Mc @ u.T).T)) / structure.cross_mass)
+
+
+def test_uci_accuracy_for_soft_blocks(structure):
+    red = {k: craig_bampton(s, "uci", modes="all") for k, s in structure.substructures.items()}
+    r = _rms(red, Assembly(red, structure.connections).solve(F, "F"), structure.cross_mass)
+    assert np.allclose(r, _direct_rms(structure, F), rtol=5e-3)
+
+
+def test_non_conforming_meshes_couple_through_uci():
+    """Blocks meshed finer than the cross and connectors: CB-UCI still couples them (only the
+    reference points and axes must match), and the response converges to the conforming one;
+    classic CB refuses the non-conforming interfaces."""
+    fine = {f"sub{k}": 0.01 for k in (2, 4, 6)}
+    nc = ts.build(h=0.02, e_rel=1e-4, h_sub=fine)
+    conf = ts.build(h=0.02, e_rel=1e-4)
+    r = {}
+    for name, s in (("nc", nc), ("conf", conf)):
+        red = {k: craig_bampton(sub, "uci", modes=None, freq_limit=4000) for k, sub in s.substructures.items()}
+        r[name] = _rms(red, Assembly(red, s.connections).solve(F, "F"), s.cross_mass)
+    assert nc.substructures["sub2"].model.ndof > 2 * conf.substructures["sub2"].model.ndof
+    assert np.allclose(r["nc"], r["conf"], rtol=0.03)
+    red = {k: craig_bampton(sub, "nodal", modes=5) for k, sub in nc.substructures.items()}
+    with pytest.raises(InterfaceError, match="conforming"):
+        Assembly(red, nc.connections)
+
+
+def test_assembly_input_errors(structure):
+    red = {k: craig_bampton(s, "uci", modes=3) for k, s in structure.substructures.items()}
+    conns = list(structure.connections)
+    with pytest.raises(InputError, match="unknown component"):
+        Assembly(red, conns + [("nope.a", "sub3.arm_px")])
+    with pytest.raises(InputError, match="no interface"):
+        Assembly(red, conns[:-1] + [("sub6.connector", "sub7.nope")])
+    with pytest.raises(InputError, match="connected twice"):
+        Assembly(red, conns + [("sub3.arm_px", "sub2.cross")])
+    with pytest.raises(InputError, match="not connected"):
+        Assembly(red, conns[:-1])
+    no_mx = [c for c in conns if "sub6" not in c[0] + c[1]]
+    with pytest.raises(InterfaceError, match="reference points differ"):
+        Assembly(red, no_mx + [("sub3.arm_mx", "sub7.block")])
+
+
+def test_singular_assembly_is_reported():
+    """Two free bars joined end to end float: the assembled D is singular at 0 Hz."""
+    from components.fe import FEModel
+    from components.interfaces import make_interface
+    from components.mesh import box_union_mesh
+    from components.reduction import Substructure
+
+    red = {}
+    for name, x0 in (("a", 0.0), ("b", 0.2)):
+        m = FEModel(box_union_mesh([(name, (x0, 0, 0), (x0 + 0.2, 0.04, 0.02))], 0.02), ts.STEEL, order=1)
+        i = make_interface(m, "joint", where=lambda x, y, z: np.isclose(x, 0.2), ref_point=[0.2, 0.02, 0.01])
+        red[name] = craig_bampton(Substructure(name, m, [i]), "uci", modes=4)
+    with pytest.raises(ModelError, match="singular at 0 Hz"):
+        Assembly(red, [("a.joint", "b.joint")]).solve([0.0, 100.0])
