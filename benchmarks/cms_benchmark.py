@@ -31,13 +31,18 @@ from orchestrator.cms_study import band_rel_diff  # noqa: E402
 from orchestrator.io import write_csv  # noqa: E402
 
 
+SOFT = ("sub2", "sub4", "sub6")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--h", type=float, nargs="+", default=[0.008, 0.008, 0.01], help="element size(s) [m]")
+    ap.add_argument("--h", type=float, nargs="+", default=[0.006, 0.006, 0.01], help="element size(s) [m]")
     ap.add_argument("--e-rel", type=float, default=1e-4)
     ap.add_argument("--lines", type=int, default=1000)
     ap.add_argument("--sample", type=int, default=24, help="direct lines actually solved")
-    ap.add_argument("--mode-factor", type=float, default=2.0, help="inner modes below factor × f_max")
+    ap.add_argument("--steel-mode-factor", type=float, default=16.0,
+                    help="steel parts: inner modes below factor × f_max (2 is not enough: docs/cms-study.md)")
+    ap.add_argument("--soft-mode-factor", type=float, default=2.0, help="blocks: inner modes below factor × f_max")
     ap.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "results", "cms.csv"))
     args = ap.parse_args(argv)
 
@@ -50,7 +55,8 @@ def main(argv=None):
     t_mesh = time.perf_counter() - t
     ndof = s.full.ndof
     print(f"test structure: h={h}, {ndof} DOFs (cross {s.substructures['sub3'].model.ndof}), "
-          f"assembly {t_mesh:.1f} s, solver backend {backend_name()}")
+          f"meshing + FE assembly {t_mesh:.1f} s (common to all methods, not in the totals), "
+          f"solver backend {backend_name()}")
     mass, Mc = s.cross_mass, s.full.region_mass(["sub3"])
 
     # direct: sampled lines, extrapolated
@@ -66,7 +72,8 @@ def main(argv=None):
                  note=f"timed on {len(fs)} of {args.lines} lines, extrapolated")]
     for method, iface in (("cb", "nodal"), ("uci", "uci")):
         t = time.perf_counter()
-        red = {k: craig_bampton(sub, iface, modes=None, freq_limit=args.mode_factor * 1000.0, keep_basis=False)
+        red = {k: craig_bampton(sub, iface, modes=None, keep_basis=False,
+                                freq_limit=1000.0 * (args.soft_mode_factor if k in SOFT else args.steel_mode_factor))
                for k, sub in s.substructures.items()}
         asm = Assembly(red, s.connections)
         t_off = time.perf_counter() - t

@@ -21,6 +21,8 @@ from scipy.spatial import cKDTree
 from .errors import InputError, InterfaceError, ModelError
 from .reduction import ReducedModel
 
+CHUNK_BYTES = 256 * 2**20
+
 
 def _split(ref: str) -> tuple[str, str]:
     if ref.count(".") < 1:
@@ -101,8 +103,21 @@ class Assembly:
         self.n = n
 
     def solve(self, f_hz, load: str | None = None, progress=None) -> AssemblyResult:
-        """Coupled interface response U(ω) to the components' internal load case ``load``."""
+        """Coupled interface response U(ω) to the components' internal load case ``load``.
+
+        Frequencies are processed in chunks that keep the batched global matrices under
+        ~256 MiB (classic CB couples hundreds of DOFs per interface).
+        """
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
+        chunk = max(1, int(CHUNK_BYTES // (16 * max(self.n, 1) ** 2)))
+        U = np.empty((len(f_hz), self.n), complex)
+        for a in range(0, len(f_hz), chunk):
+            U[a:a + chunk] = self._solve_chunk(f_hz[a:a + chunk], load)
+            if progress is not None:
+                progress(min(chunk, len(f_hz) - a))
+        return AssemblyResult(f_hz, U, self)
+
+    def _solve_chunk(self, f_hz, load):
         Dg = np.zeros((len(f_hz), self.n, self.n), complex)
         Tg = np.zeros((len(f_hz), self.n), complex)
         for name, c in self.components.items():
@@ -110,8 +125,6 @@ class Assembly:
             m = self.maps[name]
             Dg[:, m[:, None], m[None, :]] += D
             Tg[:, m] += T
-            if progress is not None:
-                progress(1)
         bad = ~np.isfinite(Dg).all(axis=(1, 2)) | ~np.isfinite(Tg).all(axis=1)
         if bad.any():
             raise ModelError(f"non-finite dynamic stiffness at {f_hz[bad][0]:g} Hz")
@@ -132,8 +145,7 @@ class Assembly:
                                  f"(scaled smallest singular value {smin[k[0]]:.2g}): "
                                  "the coupled structure is not grounded or has a free mechanism")
         try:
-            U = np.linalg.solve(Dg, -Tg[..., None])[..., 0]
+            return np.linalg.solve(Dg, -Tg[..., None])[..., 0]
         except np.linalg.LinAlgError:
             raise ModelError("the assembled dynamic stiffness is singular at some frequency in "
                              f"{f_hz.min():g}–{f_hz.max():g} Hz: the coupled structure is not grounded") from None
-        return AssemblyResult(f_hz, U, self)

@@ -54,7 +54,7 @@ def rigid_body(D0: np.ndarray, blocks, tol: float = 1e-6) -> CheckResult:
     U = rigid_interface_motions(blocks)
     D0 = np.asarray(D0)
     val = float(np.linalg.norm(D0 @ U) / (np.linalg.norm(D0) * np.linalg.norm(U)))
-    return CheckResult("rigid-body", val <= tol, val, tol,
+    return CheckResult("rigid-body", bool(val <= tol), val, tol,
                        "D(0) does not annihilate rigid motions: the component is grounded or its interfaces inconsistent")
 
 
@@ -63,14 +63,14 @@ def strain_energy_of_rigid_motion(K, psi: np.ndarray, M=None, tol: float = 1e-9)
     e = np.abs(np.einsum("ik,ik->k", psi, K @ psi))
     scale = abs(K).max() * np.einsum("ik,ik->k", psi, psi)
     val = float((e / scale).max())
-    return CheckResult("rigid strain energy", val <= tol, val, tol, "a rigid motion stores strain energy")
+    return CheckResult("rigid strain energy", bool(val <= tol), val, tol, "a rigid motion stores strain energy")
 
 
 def reciprocity(D: np.ndarray, tol: float = 1e-8) -> CheckResult:
     """max over frequencies of ‖D − Dᵀ‖ / ‖D‖."""
     D = np.asarray(D).reshape((-1,) + np.shape(D)[-2:])
     val = float(max(np.linalg.norm(d - d.T) / max(np.linalg.norm(d), 1e-300) for d in D))
-    return CheckResult("reciprocity", val <= tol, val, tol, "D is not symmetric")
+    return CheckResult("reciprocity", bool(val <= tol), val, tol, "D is not symmetric")
 
 
 def passivity(D: np.ndarray, tol: float = 1e-9) -> CheckResult:
@@ -82,4 +82,4 @@ def passivity(D: np.ndarray, tol: float = 1e-9) -> CheckResult:
         ev = np.linalg.eigvalsh(h)
         scale = max(np.abs(np.linalg.eigvalsh(0.5 * (d.real + d.real.T))).max(), np.abs(ev).max(), 1e-300)
         worst = max(worst, -ev.min() / scale)
-    return CheckResult("passivity", worst <= tol, worst, tol, "Im D has a negative eigenvalue: the component is active")
+    return CheckResult("passivity", bool(worst <= tol), worst, tol, "Im D has a negative eigenvalue: the component is active")

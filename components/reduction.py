@@ -36,6 +36,7 @@ from .interfaces import Interface, rigid_modes
 from .solvers import factorize
 
 DENSE_EIGEN_LIMIT = 8000  # inner DOFs above which "all modes" is refused (dense eigh)
+MEMO_BYTES = 512 * 2**20  # per component: memoised D(ω) of recent frequency grids
 
 
 @dataclass
@@ -176,9 +177,9 @@ class ReducedModel:
         """
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
         key = (f_hz.tobytes(), load)
-        memo = getattr(self, "_memo", None)
-        if memo is not None and memo[0] == key:
-            return memo[1], memo[2]
+        memo = self.__dict__.setdefault("_memo", {})
+        if key in memo:
+            return memo[key]
         nb = self.nb
         g = self.load_vector(load)
         D = np.empty((len(f_hz), nb, nb), complex)
@@ -193,7 +194,10 @@ class ReducedModel:
                 X = np.linalg.solve(A_ii, np.column_stack([A_bi.T, g[nb:]]))
                 D[k] = A_bb - A_bi @ X[:, :nb]
                 T[k] = -(g[:nb] - A_bi @ X[:, nb])
-        self._memo = (key, D, T)
+        if D.nbytes <= MEMO_BYTES:
+            while memo and sum(d.nbytes for d, _ in memo.values()) + D.nbytes > MEMO_BYTES:
+                memo.pop(next(iter(memo)))  # oldest first
+            memo[key] = (D, T)
         return D, T
 
     def recover(self, f_hz: float, q_b: np.ndarray, load: str | None = None) -> np.ndarray:
@@ -228,14 +232,15 @@ def _inner_modes(K_ii, M_ii, factor, modes, freq_limit):
         w2, phi = sla.eigh(K_ii.toarray(), M_ii.toarray(), driver="gvd")
         return w2, phi
     lam_max = (2 * np.pi * freq_limit) ** 2 if freq_limit is not None else None
-    k = int(modes) if modes is not None else 20
+    k = min(int(modes) if modes is not None else 32, n)
     op = spla.LinearOperator((n, n), matvec=factor.solve, matmat=factor.solve, dtype=float)
     while True:
-        if k >= n // 3 or n <= 600:
-            w2, phi = sla.eigh(K_ii.toarray(), M_ii.toarray(), driver="gvd") if n <= DENSE_EIGEN_LIMIT else (None, None)
-            if w2 is None:
-                raise ModelError(f"{k} modes requested of {n} inner DOFs: too many for the sparse eigensolver")
-        else:
+        if k >= n // 3 or n <= 600:  # ARPACK needs k well below n: solve densely
+            if n > DENSE_EIGEN_LIMIT:
+                raise ModelError(f"{k} of {n} inner modes requested: too many for the sparse eigensolver "
+                                 f"and too large a problem for a dense one (limit {DENSE_EIGEN_LIMIT})")
+            w2, phi = sla.eigh(K_ii.toarray(), M_ii.toarray(), driver="gvd")
+        else:  # shift-invert about 0, reusing the factorisation of K_ΛΛ
             w2, phi = spla.eigsh(K_ii, k=k, M=M_ii, sigma=0.0, which="LM", OPinv=op, tol=1e-10)
             order = np.argsort(w2)
             w2, phi = w2[order], phi[:, order]

@@ -2,10 +2,11 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import warnings
 
-from components.errors import UCIError
+from components.errors import InputError, UCIError
 
 
 def _cms_study(args) -> int:
@@ -14,6 +15,10 @@ def _cms_study(args) -> int:
 
     prepare_output_folder(args.out)
     settings = cms_study.QUICK if args.quick else cms_study.DEFAULT
+    if args.mode_factor is not None:
+        if not args.mode_factor > 0:
+            raise InputError(f"--mode-factor {args.mode_factor}: must be > 0")
+        settings = dataclasses.replace(settings, mode_factor=args.mode_factor)
     f, responses, rows = cms_study.run(settings, progress=not args.no_progress)
     cms_study.write_outputs(args.out, f, responses, rows, settings)
     worst = {}
@@ -31,6 +36,8 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("cms-study", help="CB vs CB-UCI vs direct FE on the test structure (thesis Fig 4.3/4.4)")
     c.add_argument("--out", required=True, help="output folder")
     c.add_argument("--quick", action="store_true", help="coarse version (under a minute)")
+    c.add_argument("--mode-factor", type=float, default=None,
+                   help="truncated set: inner modes below FACTOR × 1000 Hz (default 2)")
     c.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     c.set_defaults(func=_cms_study)
     return p

@@ -53,6 +53,9 @@ def band_rel_diff(f, r, r_ref) -> dict[str, float]:
     out = {}
     for name, (lo, hi) in BANDS.items():
         sel = (f > lo) & (f <= hi) if lo > 0 else (f <= hi)
+        if not sel.any():  # no line in this band
+            out[name] = float("nan")
+            continue
         out[name] = float(np.sqrt(np.sum((r[sel] - r_ref[sel]) ** 2) / np.sum(r_ref[sel] ** 2)))
     return out
 

@@ -74,3 +74,22 @@ def test_singular_assembly_is_reported():
         red[name] = craig_bampton(Substructure(name, m, [i]), "uci", modes=4)
     with pytest.raises(ModelError, match="singular at 0 Hz"):
         Assembly(red, [("a.joint", "b.joint")]).solve([0.0, 100.0])
+
+
+def test_truncated_inner_modes_converge_in_the_high_band():
+    """The soft-mounted cross has only a few fixed-interface modes below 2 × f_max, and its
+    lightly damped elastic resonance near 750 Hz is sensitive to them: the high-band error of
+    CB-UCI falls steadily as the truncation limit rises, to the all-modes level."""
+    from orchestrator.cms_study import QUICK, band_rel_diff
+
+    s = ts.build(h=0.02, e_rel=1e-4)
+    f = QUICK.frequencies[QUICK.frequencies > 600]
+    r_dir = _direct_rms(s, f)
+    errs = []
+    for factor in (2, 8, 32):
+        red = {k: craig_bampton(sub, "uci", modes=None, freq_limit=factor * 1000.0, keep_basis=False)
+               for k, sub in s.substructures.items()}
+        r = _rms(red, Assembly(red, s.connections).solve(f, "F"), s.cross_mass)
+        errs.append(band_rel_diff(f, r, r_dir)["high"])
+    assert errs[0] > 3 * errs[1] > 9 * errs[2]
+    assert errs[2] < 2e-3
