@@ -36,7 +36,7 @@ SOFT = ("sub2", "sub4", "sub6")
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--h", type=float, nargs="+", default=[0.006, 0.006, 0.01], help="element size(s) [m]")
+    ap.add_argument("--h", type=float, nargs="+", default=[0.005, 0.005, 0.01], help="element size(s) [m]")
     ap.add_argument("--e-rel", type=float, default=1e-4)
     ap.add_argument("--lines", type=int, default=1000)
     ap.add_argument("--sample", type=int, default=24, help="direct lines actually solved")

@@ -70,7 +70,9 @@ def box_union_mesh(boxes: list[tuple], h) -> MeshData:
             raise InputError(f"a box of region {boxes[i][0]!r} overlaps a box of region {other!r}")
         owner[inside] = i
     keep = np.flatnonzero(owner >= 0)
-    sub = skfem.MeshHex(mesh.p, np.ascontiguousarray(mesh.t[:, keep])).remove_unused_nodes()
+    t = mesh.t[:, keep]
+    used, t = np.unique(t, return_inverse=True)
+    sub = skfem.MeshHex(np.ascontiguousarray(mesh.p[:, used]), np.ascontiguousarray(t.reshape(8, -1)))
     region_of = np.array([boxes[i][0] for i in owner[keep]])
     subdomains = {name: np.flatnonzero(region_of == name) for name in dict.fromkeys(b[0] for b in boxes)}
     return MeshData(sub.with_subdomains(subdomains))

@@ -241,7 +241,7 @@ def _inner_modes(K_ii, M_ii, factor, modes, freq_limit):
                                  f"and too large a problem for a dense one (limit {DENSE_EIGEN_LIMIT})")
             w2, phi = sla.eigh(K_ii.toarray(), M_ii.toarray(), driver="gvd")
         else:  # shift-invert about 0, reusing the factorisation of K_ΛΛ
-            w2, phi = spla.eigsh(K_ii, k=k, M=M_ii, sigma=0.0, which="LM", OPinv=op, tol=1e-10)
+            w2, phi = spla.eigsh(K_ii, k=k, M=M_ii, sigma=0.0, which="LM", OPinv=op, tol=1e-8)
             order = np.argsort(w2)
             w2, phi = w2[order], phi[:, order]
         if lam_max is None:
@@ -304,9 +304,10 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
     else:
         psi_S = np.eye(nS)
 
-    K = model.K[free][:, free].tocsr()
-    Ke = model.K_eta[free][:, free].tocsr()
-    M = model.M[free][:, free].tocsr()
+    restrict = (lambda X: X.tocsr()) if free.size == model.ndof else (lambda X: X[free][:, free].tocsr())  # noqa: E731
+    K, M = restrict(model.K), restrict(model.M)
+    eta = model.uniform_eta()
+    Ke = restrict(model.K_eta) if eta is None else None  # K_η = ηK otherwise
     K_ii, M_ii, K_is = K[i_idx][:, i_idx], M[i_idx][:, i_idx], K[i_idx][:, s_idx]
     timings = {}
     t = time.perf_counter()
@@ -347,7 +348,6 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
     psi[s_idx] = psi_S
     psi[i_idx] = psi_L
     sym = lambda X: 0.5 * (X + X.T)  # noqa: E731
-    eta = model.uniform_eta()
     S_bb = sym(psi.T @ (K @ psi))
     W_bb = sym(psi.T @ (M @ psi))
     W_bi = psi.T @ (M[:, i_idx] @ phi)
