@@ -230,9 +230,9 @@ def _inner_modes(K_ii, M_ii, factor, modes, freq_limit):
             raise ModelError(f"'all modes' needs a dense eigen solve of {n} inner DOFs "
                              f"(limit {DENSE_EIGEN_LIMIT}); truncate by count or frequency")
         w2, phi = sla.eigh(K_ii.toarray(), M_ii.toarray(), driver="gvd")
-        return w2, phi
+        return w2, phi, w2[0]
     lam_max = (2 * np.pi * freq_limit) ** 2 if freq_limit is not None else None
-    k = min(int(modes) if modes is not None else 32, n)
+    k = max(min(int(modes) if modes is not None else 32, n), 1)  # ≥ 1: the lowest mode is always checked
     op = spla.LinearOperator((n, n), matvec=factor.solve, matmat=factor.solve, dtype=float)
     while True:
         if k >= n // 3 or n <= 600:  # ARPACK needs k well below n: solve densely
@@ -245,10 +245,10 @@ def _inner_modes(K_ii, M_ii, factor, modes, freq_limit):
             order = np.argsort(w2)
             w2, phi = w2[order], phi[:, order]
         if lam_max is None:
-            return w2[:k], phi[:, :k]
+            return w2[: int(modes)], phi[:, : int(modes)], w2[0]
         if w2[-1] > lam_max or len(w2) == n:
             keep = w2 <= lam_max
-            return w2[keep], phi[:, keep]
+            return w2[keep], phi[:, keep], w2[0]
         k = min(2 * k, n)
 
 
@@ -326,18 +326,18 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
     key = (sub.name, id(model), tuple(sorted(model.materials.items())), str(modes), freq_limit,
            hash(s_idx.tobytes()), hash(free.tobytes()))
     if inner_cache is not None and key in inner_cache:
-        w2, phi = inner_cache[key]
+        w2, phi, lowest = inner_cache[key]
     else:
-        w2, phi = _inner_modes(K_ii, M_ii, fac, modes, freq_limit)
+        w2, phi, lowest = _inner_modes(K_ii, M_ii, fac, modes, freq_limit)
     timings["eigen"] = time.perf_counter() - t
     # unconstrained check: a (near-)zero fixed-interface eigenvalue is a rigid motion of Λ
     lam_ref = max(float(np.abs(K_ii.diagonal() / M_ii.diagonal()).max()), 1e-300)
-    if len(w2) and w2[0] < 1e-10 * lam_ref:
+    if lowest < 1e-10 * lam_ref:
         raise ModelError(f"substructure {sub.name!r}: the inner problem has a zero-frequency mode "
-                         f"(ω² = {w2[0]:.3g}): its interfaces and fixed nodes do not prevent every rigid motion")
+                         f"(ω² = {lowest:.3g}): its interfaces and fixed nodes do not prevent every rigid motion")
     phi = phi / np.sqrt(np.einsum("ij,ij->j", phi, M_ii @ phi))
     if inner_cache is not None:
-        inner_cache[key] = (w2, phi)
+        inner_cache[key] = (w2, phi, lowest)
 
     if load_modes and modes != "all" and sub.loads:
         w2, phi = _add_load_modes(K_ii, M_ii, fac, phi, [f[free][i_idx] for f in sub.loads.values()])

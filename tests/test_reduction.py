@@ -177,3 +177,16 @@ def test_set_material_scales_stiffness_without_reassembly():
     model.set_material("a", STEEL.with_(E=2 * STEEL.E))
     assert abs(model.K - 2 * K1).max() < 1e-12 * abs(K1).max()
     assert np.isclose(model.mass(), STEEL.rho * 0.1 * 0.04 * 0.02)
+
+
+@pytest.mark.parametrize("modes", [0, 3])
+def test_static_condensation_is_exact_at_zero_frequency_for_any_truncation(modes):
+    """Eq 4.5: the constraint modes alone give the exact static stiffness (Guyan), so D(0) and
+    T(0) do not depend on how many inner modes are kept."""
+    sub = _bar_sub()
+    red = craig_bampton(sub, "nodal", modes=modes, load_modes=False)
+    assert red.n_modes == modes
+    D, T = red.dynamic_stiffness([0.0], "top")
+    D_ref, T_ref = _exact_schur(sub, 0.0)
+    assert np.linalg.norm(D[0] - D_ref) < 1e-9 * np.linalg.norm(D_ref)
+    assert np.linalg.norm(T[0] - T_ref) < 1e-9 * np.linalg.norm(T_ref)
