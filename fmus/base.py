@@ -1,0 +1,161 @@
+"""The one pythonfmu slave behind every component FMU (FMI 2.0 co-simulation).
+
+Each FMU carries a generated two-line script (``uci_<name>.py``, a globally unique module and
+class name, so that several FMUs load in one process — pythonfmu issue #228) whose class derives
+from :class:`ComponentSlave`, plus the component's reduced matrices ``component.npz``
+(``components.contract.save_component``) — never the mesh. At run time it imports this package
+from the host's Python environment (pythonfmu bundles no interpreter).
+
+Variables (1-based structured names):
+
+* input ``frequency`` [Hz]; outputs ``D_re[i,j]``, ``D_im[i,j]``, ``T_re[i]``, ``T_im[i]`` and
+  ``frequency_echo``. Outputs are computed lazily in the getter and cached on the frequency, so
+  setReal(frequency) → getReal(D) is correct without a doStep.
+* parameter ``time_is_frequency``: when true, the communication time after each doStep (and the
+  start time) is used as the frequency, so any master's time sweep yields the frequency response.
+* inputs ``u_re[i]``, ``u_im[i]``; outputs ``F_re[i]``, ``F_im[i]`` = D u + T.
+* tunable parameter ``loss_scale``: multiplies the component's damping (Im of the stiffness).
+* metadata parameters: ``n_interfaces``, ``interface_name[k]``, ``interface_ref[k,c]``,
+  ``interface_axes[k,r,c]``.
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu.enums import Fmi2Initial
+
+COMPONENT_FILE = "component.npz"
+
+
+class ComponentSlave(Fmi2Slave):
+    """Frequency-domain component: D(ω), T(ω) and F = D u + T at the ``frequency`` input."""
+
+    author = "uci-nvh"
+    description = "UCI component: interface dynamic stiffness D(f) and internal loads T(f), F = D U + T"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        from components.contract import load_component
+
+        path = os.path.join(self.resources or ".", COMPONENT_FILE)
+        self.component = load_component(path)
+        self._base_Se = (self.component.Se_bb.copy(), self.component.Se_bi.copy(), self.component.Se_ii.copy())
+        n = self.component.nb
+        self.n = n
+        self._real: list = []  # value per value reference (Real variables only; others hold None)
+        self._cache_key = None
+        self._D = np.zeros((n, n), complex)
+        self._T = np.zeros(n, complex)
+
+        # inputs and parameters
+        self.vr_frequency = self._real_var("frequency", 0.0, Fmi2Causality.input, Fmi2Variability.continuous,
+                                           description="frequency [Hz]")
+        self.time_is_frequency = False
+        self.register_variable(Boolean("time_is_frequency", causality=Fmi2Causality.parameter,
+                                       variability=Fmi2Variability.fixed,
+                                       description="use the communication time as the frequency"))
+        self.vr_loss = self._real_var("loss_scale", 1.0, Fmi2Causality.parameter, Fmi2Variability.tunable,
+                                      description="factor on the component's damping")
+        self.vr_u = [self._real_var(f"u_{p}[{i + 1}]", 0.0, Fmi2Causality.input, Fmi2Variability.continuous)
+                     for p in ("re", "im") for i in range(n)]
+        # outputs
+        out = dict(causality=Fmi2Causality.output, variability=Fmi2Variability.continuous, initial=Fmi2Initial.exact)
+        self.vr_echo = self._real_var("frequency_echo", 0.0, **out)
+        self.vr_D = [self._real_var(f"D_{p}[{i + 1},{j + 1}]", 0.0, **out)
+                     for p in ("re", "im") for i in range(n) for j in range(n)]
+        self.vr_T = [self._real_var(f"T_{p}[{i + 1}]", 0.0, **out) for p in ("re", "im") for i in range(n)]
+        self.vr_F = [self._real_var(f"F_{p}[{i + 1}]", 0.0, **out) for p in ("re", "im") for i in range(n)]
+        # interface metadata
+        blocks = self.component.blocks
+        self.n_interfaces = len(blocks)
+        self.register_variable(Integer("n_interfaces", causality=Fmi2Causality.parameter,
+                                       variability=Fmi2Variability.fixed))
+        for k, b in enumerate(blocks):
+            setattr(self, f"_iname{k}", b.name)
+            self.register_variable(String(f"interface_name[{k + 1}]", causality=Fmi2Causality.parameter,
+                                          variability=Fmi2Variability.fixed,
+                                          getter=lambda k=k: getattr(self, f"_iname{k}")))
+            for c in range(3):
+                self._real_var(f"interface_ref[{k + 1},{c + 1}]", float(b.ref_point[c]),
+                               Fmi2Causality.parameter, Fmi2Variability.fixed)
+            for r in range(3):
+                for c in range(3):
+                    self._real_var(f"interface_axes[{k + 1},{r + 1},{c + 1}]", float(b.axes[r, c]),
+                                   Fmi2Causality.parameter, Fmi2Variability.fixed)
+        self._update()
+
+    # -- variable plumbing ---------------------------------------------------------------------
+    def _real_var(self, name, start, causality, variability, initial=None, description=None) -> int:
+        vr = len(self.vars)
+        while len(self._real) <= vr:
+            self._real.append(None)
+        self._real[vr] = float(start)
+        kw = dict(causality=causality, variability=variability, description=description,
+                  getter=lambda: self._get(vr))
+        if causality != Fmi2Causality.output:
+            kw["setter"] = lambda v: self._set(vr, v)
+        if initial is not None:
+            kw["initial"] = initial
+        self.register_variable(Real(name, **{k: v for k, v in kw.items() if v is not None}))
+        return vr
+
+    def _get(self, vr):
+        self._update()
+        return self._real[vr]
+
+    def _set(self, vr, value):
+        self._real[vr] = float(value)
+
+    def get_real(self, vrs):
+        """Vectorised getter: one update, then a plain list (the fast path of the loader)."""
+        self._update()
+        real = self._real
+        return [real[vr] for vr in vrs]
+
+    def set_real(self, vrs, values):
+        real = self._real
+        for vr, v in zip(vrs, values):
+            if real[vr] is None:
+                raise TypeError(f"Variable with valueReference={vr} is not of type Real!")
+            real[vr] = float(v)
+
+    # -- physics --------------------------------------------------------------------------------
+    def _update(self):
+        real = self._real
+        f, loss = real[self.vr_frequency], real[self.vr_loss]
+        key = (f, loss)
+        if key != self._cache_key:
+            c = self.component
+            s = loss
+            c.Se_bb, c.Se_bi, c.Se_ii = (s * x for x in self._base_Se)
+            c.__dict__.pop("_memo", None)
+            load = next(iter(c.G), None)
+            D, T = c.dynamic_stiffness([f], load)
+            self._D, self._T = D[0], T[0]
+            flatD = np.concatenate([self._D.real.ravel(), self._D.imag.ravel()])
+            for vr, v in zip(self.vr_D, flatD.tolist()):
+                real[vr] = v
+            for vr, v in zip(self.vr_T, np.concatenate([self._T.real, self._T.imag]).tolist()):
+                real[vr] = v
+            real[self.vr_echo] = f
+            self._cache_key = key
+        n = self.n
+        u = np.array([real[vr] for vr in self.vr_u[:n]]) + 1j * np.array([real[vr] for vr in self.vr_u[n:]])
+        F = self._D @ u + self._T
+        for vr, v in zip(self.vr_F, np.concatenate([F.real, F.imag]).tolist()):
+            real[vr] = v
+
+    def setup_experiment(self, start_time, stop_time, tolerance):
+        self._start_time = float(start_time)
+
+    def exit_initialization_mode(self):
+        # parameters are set during initialisation, after setupExperiment: apply the mode here
+        if self.time_is_frequency:
+            self._real[self.vr_frequency] = getattr(self, "_start_time", 0.0)
+
+    def do_step(self, current_time, step_size):
+        if self.time_is_frequency:
+            self._real[self.vr_frequency] = float(current_time + step_size)
+        return True

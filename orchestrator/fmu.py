@@ -1,0 +1,157 @@
+"""Component FMUs opened with fmpy, presenting the same contract as an in-process component.
+
+The fast path: value references and a ctypes buffer are prepared once; a frequency line is one
+``fmi2SetReal`` and one ``fmi2GetReal`` of all D and T outputs (the wrapper's vectorised getter).
+"""
+from __future__ import annotations
+
+import ctypes
+import os
+import shutil
+import tempfile
+import zipfile
+
+import numpy as np
+
+from components.errors import InputError
+from components.reduction import BoundaryBlock
+
+
+def _safe_extract(path: str, target: str) -> None:
+    """Extract an FMU, refusing entries that would land outside ``target``."""
+    root = os.path.realpath(target)
+    with zipfile.ZipFile(path) as z:
+        for info in z.infolist():
+            dest = os.path.realpath(os.path.join(root, info.filename))
+            if not (dest == root or dest.startswith(root + os.sep)):
+                raise InputError(f"{path}: zip entry {info.filename!r} escapes the extraction folder")
+        z.extractall(root)
+
+
+_EXTRACTED: dict = {}
+_LIVE: set = set()  # FMU files with a live instance in this process
+
+
+def _extracted(path: str) -> str:
+    """One extraction folder per FMU file and process: pythonfmu imports the wrapper module by
+    name, so a second copy of the same FMU in another folder would not instantiate."""
+    key = (os.path.realpath(path), os.path.getmtime(path), os.path.getsize(path))
+    if key not in _EXTRACTED or not os.path.isdir(_EXTRACTED[key]):
+        target = tempfile.mkdtemp(prefix="uci_fmu_")
+        try:
+            _safe_extract(path, target)
+        except BaseException:
+            shutil.rmtree(target, ignore_errors=True)
+            raise
+        _EXTRACTED[key] = target
+    return _EXTRACTED[key]
+
+
+class FMUComponent:
+    """A component FMU (built by ``fmus.build``, or a partner's following the same variables)."""
+
+    def __init__(self, path, instance_name: str | None = None):
+        from fmpy import read_model_description
+        from fmpy.fmi2 import FMU2Slave
+
+        self.path = os.fspath(path)
+        if not os.path.isfile(self.path):
+            raise InputError(f"{self.path}: FMU not found")
+        try:
+            md = read_model_description(self.path)
+        except Exception as exc:  # noqa: BLE001  (fmpy raises several types)
+            raise InputError(f"{self.path}: not a readable FMU: {exc}") from None
+        if md.coSimulation is None:
+            raise InputError(f"{self.path}: not a co-simulation FMU")
+        self.vars = {v.name: v for v in md.modelVariables}
+        self.name = md.modelName
+        need = ["frequency", "frequency_echo", "n_interfaces"]
+        missing = [v for v in need if v not in self.vars]
+        if missing:
+            raise InputError(f"{self.path}: missing contract variable(s) {missing}")
+        self._dir = _extracted(self.path)
+        key = os.path.realpath(self.path)
+        if key in _LIVE:
+            raise InputError(f"{self.path}: this FMU is already instantiated in this process; pythonfmu 0.7 FMUs "
+                             "cannot be instantiated twice in one process (measured). Build one FMU per "
+                             "instance (each gets its own module name) or load it in another process")
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
+                             modelIdentifier=md.coSimulation.modelIdentifier,
+                             instanceName=instance_name or self.name)
+        self.fmu.instantiate()
+        _LIVE.add(key)
+        self._key = key
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+        n_if = self.fmu.getInteger([self.vars["n_interfaces"].valueReference])[0]
+        self.nb = 6 * n_if
+        self.blocks = []
+        for k in range(n_if):
+            name = self._get_string(f"interface_name[{k + 1}]")
+            ref = self._get_reals([f"interface_ref[{k + 1},{c + 1}]" for c in range(3)])
+            axes = self._get_reals([f"interface_axes[{k + 1},{r + 1},{c + 1}]" for r in range(3) for c in range(3)])
+            self.blocks.append(BoundaryBlock(name, "uci", 6 * k, 6, ref, axes.reshape(3, 3)))
+        n = self.nb
+        names = ([f"D_{p}[{i + 1},{j + 1}]" for p in ("re", "im") for i in range(n) for j in range(n)]
+                 + [f"T_{p}[{i + 1}]" for p in ("re", "im") for i in range(n)] + ["frequency_echo"])
+        missing = [v for v in names if v not in self.vars]
+        if missing:
+            raise InputError(f"{self.path}: {len(missing)} contract output(s) missing or of wrong dimension, "
+                             f"first {missing[0]!r} (expected {n}×{n} D for {n_if} interface(s))")
+        vr = np.array([self.vars[v].valueReference for v in names], dtype=np.uint32)
+        self._vr = (ctypes.c_uint32 * len(vr))(*vr)
+        self._buf = (ctypes.c_double * len(vr))()
+        self._out = np.frombuffer(self._buf, dtype=np.float64)
+        self._vr_f = (ctypes.c_uint32 * 1)(self.vars["frequency"].valueReference)
+        self._f = (ctypes.c_double * 1)()
+
+    def _get_reals(self, names) -> np.ndarray:
+        return np.array(self.fmu.getReal([self.vars[n].valueReference for n in names]))
+
+    def _get_string(self, name) -> str:
+        v = self.fmu.getString([self.vars[name].valueReference])[0]
+        return v.decode() if isinstance(v, bytes) else v
+
+    def block(self, name):
+        for b in self.blocks:
+            if b.name == name:
+                return b
+        raise InputError(f"FMU {self.path}: no interface {name!r} (it has {[b.name for b in self.blocks]})")
+
+    def dynamic_stiffness(self, f_hz, load=None):
+        """D (n_f, 6n, 6n) and T (n_f, 6n) from the FMU, one setReal/getReal per line."""
+        f_hz = np.atleast_1d(np.asarray(f_hz, float))
+        n = self.nb
+        D = np.empty((len(f_hz), n, n), complex)
+        T = np.empty((len(f_hz), n), complex)
+        nvr = len(self._out)
+        for k, f in enumerate(f_hz):
+            self._f[0] = f
+            self.fmu.fmi2SetReal(self.fmu.component, self._vr_f, 1, self._f)
+            self.fmu.fmi2GetReal(self.fmu.component, self._vr, nvr, self._buf)
+            out = self._out
+            if not np.all(np.isfinite(out)):
+                raise InputError(f"FMU {self.path}: non-finite outputs at {f:g} Hz")
+            if out[-1] != f:
+                raise InputError(f"FMU {self.path}: frequency_echo {out[-1]:g} ≠ frequency {f:g} Hz")
+            D[k].real = out[: n * n].reshape(n, n)
+            D[k].imag = out[n * n: 2 * n * n].reshape(n, n)
+            T[k].real = out[2 * n * n: 2 * n * n + n]
+            T[k].imag = out[2 * n * n + n: 2 * n * n + 2 * n]
+        return D, T
+
+    def close(self):
+        if getattr(self, "fmu", None) is not None:
+            try:
+                self.fmu.terminate()
+                self.fmu.freeInstance()
+            finally:
+                self.fmu = None  # the extraction folder is kept for a later instance
+                _LIVE.discard(self._key)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
