@@ -44,7 +44,7 @@ class ComponentSlave(Fmi2Slave):
         self._base_Se = (self.component.Se_bb.copy(), self.component.Se_bi.copy(), self.component.Se_ii.copy())
         n = self.component.nb
         self.n = n
-        self._real: list = []  # value per value reference (Real variables only; others hold None)
+        self._real: list | None = []  # during registration: value per value reference (None: not Real)
         self._cache_key = None
         self._D = np.zeros((n, n), complex)
         self._T = np.zeros(n, complex)
@@ -84,6 +84,14 @@ class ComponentSlave(Fmi2Slave):
                 for c in range(3):
                     self._real_var(f"interface_axes[{k + 1},{r + 1},{c + 1}]", float(b.axes[r, c]),
                                    Fmi2Causality.parameter, Fmi2Variability.fixed)
+        self._vals = np.array([np.nan if v is None else v for v in self._real], dtype=float)
+        self._is_real = np.array([v is not None for v in self._real])
+        self._real = None
+        nD = 2 * n * n
+        self._sD = slice(self.vr_D[0], self.vr_D[0] + nD)
+        self._sT = slice(self.vr_T[0], self.vr_T[0] + 2 * n)
+        self._sF = slice(self.vr_F[0], self.vr_F[0] + 2 * n)
+        self._su = slice(self.vr_u[0], self.vr_u[0] + 2 * n)
         self._update()
 
     # -- variable plumbing ---------------------------------------------------------------------
@@ -102,50 +110,47 @@ class ComponentSlave(Fmi2Slave):
         return vr
 
     def _get(self, vr):
+        if self._real is not None:  # during registration
+            return self._real[vr]
         self._update()
-        return self._real[vr]
+        return float(self._vals[vr])
 
     def _set(self, vr, value):
-        self._real[vr] = float(value)
+        if self._real is not None:
+            self._real[vr] = float(value)
+        else:
+            self._vals[vr] = float(value)
 
     def get_real(self, vrs):
         """Vectorised getter: one update, then a plain list (the fast path of the loader)."""
         self._update()
-        real = self._real
-        return [real[vr] for vr in vrs]
+        return self._vals[vrs].tolist()
 
     def set_real(self, vrs, values):
-        real = self._real
-        for vr, v in zip(vrs, values):
-            if real[vr] is None:
-                raise TypeError(f"Variable with valueReference={vr} is not of type Real!")
-            real[vr] = float(v)
+        if not self._is_real[vrs].all():
+            bad = [vr for vr in vrs if not self._is_real[vr]]
+            raise TypeError(f"Variable with valueReference={bad[0]} is not of type Real!")
+        self._vals[vrs] = values
 
     # -- physics --------------------------------------------------------------------------------
     def _update(self):
-        real = self._real
-        f, loss = real[self.vr_frequency], real[self.vr_loss]
-        key = (f, loss)
+        vals = self._vals
+        key = (vals[self.vr_frequency], vals[self.vr_loss])
         if key != self._cache_key:
             c = self.component
-            s = loss
-            c.Se_bb, c.Se_bi, c.Se_ii = (s * x for x in self._base_Se)
+            c.Se_bb, c.Se_bi, c.Se_ii = (key[1] * x for x in self._base_Se)
             c.__dict__.pop("_memo", None)
-            load = next(iter(c.G), None)
-            D, T = c.dynamic_stiffness([f], load)
+            D, T = c.dynamic_stiffness([key[0]], next(iter(c.G), None))
             self._D, self._T = D[0], T[0]
-            flatD = np.concatenate([self._D.real.ravel(), self._D.imag.ravel()])
-            for vr, v in zip(self.vr_D, flatD.tolist()):
-                real[vr] = v
-            for vr, v in zip(self.vr_T, np.concatenate([self._T.real, self._T.imag]).tolist()):
-                real[vr] = v
-            real[self.vr_echo] = f
+            vals[self._sD] = np.concatenate([self._D.real.ravel(), self._D.imag.ravel()])
+            vals[self._sT] = np.concatenate([self._T.real, self._T.imag])
+            vals[self.vr_echo] = key[0]
             self._cache_key = key
         n = self.n
-        u = np.array([real[vr] for vr in self.vr_u[:n]]) + 1j * np.array([real[vr] for vr in self.vr_u[n:]])
-        F = self._D @ u + self._T
-        for vr, v in zip(self.vr_F, np.concatenate([F.real, F.imag]).tolist()):
-            real[vr] = v
+        u = vals[self._su]
+        F = self._D @ (u[:n] + 1j * u[n:]) + self._T
+        vals[self._sF.start:self._sF.start + n] = F.real
+        vals[self._sF.start + n:self._sF.stop] = F.imag
 
     def setup_experiment(self, start_time, stop_time, tolerance):
         self._start_time = float(start_time)
@@ -153,9 +158,9 @@ class ComponentSlave(Fmi2Slave):
     def exit_initialization_mode(self):
         # parameters are set during initialisation, after setupExperiment: apply the mode here
         if self.time_is_frequency:
-            self._real[self.vr_frequency] = getattr(self, "_start_time", 0.0)
+            self._vals[self.vr_frequency] = getattr(self, "_start_time", 0.0)
 
     def do_step(self, current_time, step_size):
         if self.time_is_frequency:
-            self._real[self.vr_frequency] = float(current_time + step_size)
+            self._vals[self.vr_frequency] = float(current_time + step_size)
         return True

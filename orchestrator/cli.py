@@ -30,6 +30,28 @@ def _cms_study(args) -> int:
     return 0
 
 
+def _build(args) -> int:
+    from tqdm import tqdm
+
+    from fmus.build import build_fmu
+
+    from . import catalogue
+    from .io import prepare_output_folder
+
+    selected = args.names or catalogue.names()
+    unknown = [n for n in selected if n not in catalogue.names()]
+    if unknown:
+        raise InputError(f"unknown component(s) {unknown}; the package ships {catalogue.names()}")
+    prepare_output_folder(args.out)
+    with tqdm(total=2 * len(selected), desc="build", unit="step", disable=args.no_progress) as bar:
+        comps = catalogue.build_components(selected, quick=args.quick, progress=bar.update)
+        for name, comp in comps.items():
+            path = build_fmu(comp, args.out, name)
+            bar.update(1)
+            print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="uci", description="Substructuring with undeformed coupling interfaces")
     sub = p.add_subparsers(dest="command", required=True)
@@ -40,6 +62,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="truncated set: inner modes below FACTOR × 1000 Hz (default 2)")
     c.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     c.set_defaults(func=_cms_study)
+    b = sub.add_parser("build", help="build component FMUs (FMI 2.0 co-simulation) of the shipped components")
+    b.add_argument("names", nargs="*", help="components to build (default: all)")
+    b.add_argument("--out", required=True, help="output folder for the .fmu files")
+    b.add_argument("--quick", action="store_true", help="coarse meshes")
+    b.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    b.set_defaults(func=_build)
     return p
 
 

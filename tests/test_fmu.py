@@ -122,3 +122,19 @@ def test_bad_fmus_are_refused(tmp_path, block_fmu):
     junk.write_bytes(b"not a zip")
     with pytest.raises(InputError, match="not a readable FMU"):
         FMUComponent(junk)
+
+
+def test_uci_build_cli(tmp_path):
+    import subprocess
+    import sys
+
+    from fmpy.validation import validate_fmu
+
+    proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "sub1", "sub2", "--quick",
+                           "--no-progress", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    for name in ("sub1", "sub2"):
+        assert validate_fmu(str(tmp_path / f"{name}.fmu")) == []
+    bad = subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "nope", "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=600)
+    assert bad.returncode == 2 and "unknown component" in bad.stderr and "Traceback" not in bad.stderr
