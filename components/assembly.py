@@ -134,6 +134,9 @@ class Assembly:
         w2 = (2 * np.pi * f_hz) ** 2
         diag = np.zeros((len(f_hz), self.n))
         for name, c in self.components.items():
+            if not hasattr(c, "S_bb"):  # an FMU or other opaque component: no inner scale known
+                diag[:] = 0.0
+                break
             w_ref = np.maximum(w2, c.omega2[0] if c.n_modes else 0.0)
             diag[:, self.maps[name]] += np.abs(np.diag(c.S_bb)) + w_ref[:, None] * np.abs(np.diag(c.W_bb))
         if self.n <= 400 and np.all(diag > 0):

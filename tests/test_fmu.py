@@ -138,3 +138,35 @@ def test_uci_build_cli(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "nope", "--out", str(tmp_path)],
                          capture_output=True, text=True, timeout=600)
     assert bad.returncode == 2 and "unknown component" in bad.stderr and "Traceback" not in bad.stderr
+
+
+ASSEMBLY_SCRIPT = """
+import sys, numpy as np
+from components import test_structure as ts
+from components.reduction import craig_bampton
+from components.assembly import Assembly
+from fmus.build import build_fmu
+from orchestrator.fmu import FMUComponent
+s = ts.build(h=0.02, e_rel=1e-4)
+red = {k: craig_bampton(v, "uci", modes=6, keep_basis=False) for k, v in s.substructures.items()}
+fmus = {k: FMUComponent(build_fmu(c, sys.argv[1], "asm_" + k)) for k, c in red.items()}
+f = np.array([5.0, 80.0, 450.0, 900.0])
+U_fmu = Assembly(fmus, s.connections).solve(f, "F").U
+U_in = Assembly(red, s.connections).solve(f, "F").U
+for c in fmus.values():
+    c.close()
+print(np.abs(U_fmu - U_in).max() / np.abs(U_in).max())
+"""
+
+
+def test_assembly_from_fmus_equals_in_process(tmp_path):
+    """The seven substructures as seven FMUs in one process (unique module names) couple to the
+    same interface response as the in-process reduced models. Run as a plain script: inside
+    pytest's import hooks, several pythonfmu instances crashed the interpreter intermittently."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", ASSEMBLY_SCRIPT, str(tmp_path)], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert float(proc.stdout.strip().splitlines()[-1]) <= 1e-12
