@@ -155,14 +155,17 @@ U_fmu = Assembly(fmus, s.connections).solve(f, "F").U
 U_in = Assembly(red, s.connections).solve(f, "F").U
 for c in fmus.values():
     c.close()
-print(np.abs(U_fmu - U_in).max() / np.abs(U_in).max())
+print(np.abs(U_fmu - U_in).max() / np.abs(U_in).max(), flush=True)
+import os
+os._exit(0)  # skip interpreter teardown: pythonfmu 0.7 can segfault there with several FMUs loaded
 """
 
 
 def test_assembly_from_fmus_equals_in_process(tmp_path):
     """The seven substructures as seven FMUs in one process (unique module names) couple to the
-    same interface response as the in-process reduced models. Run as a plain script: inside
-    pytest's import hooks, several pythonfmu instances crashed the interpreter intermittently."""
+    same interface response as the in-process reduced models. Run as a plain script: with several
+    pythonfmu 0.7 FMUs loaded, the interpreter crashed intermittently inside pytest and reliably at
+    teardown in a virtual environment (docs/component-contract.md)."""
     import subprocess
     import sys
 
