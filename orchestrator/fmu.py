@@ -29,7 +29,7 @@ def _safe_extract(path: str, target: str) -> None:
 
 
 _EXTRACTED: dict = {}
-_LIVE: set = set()  # FMU files with a live instance in this process
+_USED: set = set()  # FMU files instantiated in this process (once only: pythonfmu 0.7)
 
 
 def _extracted(path: str) -> str:
@@ -71,21 +71,30 @@ class FMUComponent:
             raise InputError(f"{self.path}: missing contract variable(s) {missing}")
         self._dir = _extracted(self.path)
         key = os.path.realpath(self.path)
-        if key in _LIVE:
-            raise InputError(f"{self.path}: this FMU is already instantiated in this process; pythonfmu 0.7 FMUs "
-                             "cannot be instantiated twice in one process (measured). Build one FMU per "
-                             "instance (each gets its own module name) or load it in another process")
+        if key in _USED:
+            raise InputError(f"{self.path}: this FMU was already instantiated in this process; a pythonfmu 0.7 "
+                             "FMU can be instantiated once per process (a second fmi2Instantiate fails, or "
+                             "crashes after a freeInstance). Build one FMU per instance (each gets its own "
+                             "module name) or load it in another process")
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
                              modelIdentifier=md.coSimulation.modelIdentifier,
                              instanceName=instance_name or self.name)
         self.fmu.instantiate()
-        _LIVE.add(key)
+        _USED.add(key)
         self._key = key
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
         n_if = self.fmu.getInteger([self.vars["n_interfaces"].valueReference])[0]
         self.nb = 6 * n_if
+        meta = [f"interface_name[{k + 1}]" for k in range(n_if)] + [
+            f"interface_{kind}[{k + 1},{i}]" for k in range(n_if)
+            for kind, i in [("ref", f"{c + 1}") for c in range(3)]
+            + [("axes", f"{r + 1},{c + 1}") for r in range(3) for c in range(3)]]
+        missing = [v for v in meta if v not in self.vars]
+        if missing:
+            raise InputError(f"{self.path}: missing contract variable(s) {missing[:3]}"
+                             f"{' …' if len(missing) > 3 else ''} for n_interfaces = {n_if}")
         self.blocks = []
         for k in range(n_if):
             name = self._get_string(f"interface_name[{k + 1}]")
@@ -147,8 +156,7 @@ class FMUComponent:
                 self.fmu.terminate()
                 self.fmu.freeInstance()
             finally:
-                self.fmu = None  # the extraction folder is kept for a later instance
-                _LIVE.discard(self._key)
+                self.fmu = None
 
     def __enter__(self):
         return self

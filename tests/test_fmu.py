@@ -30,7 +30,7 @@ def test_fmu_validates_and_matches_in_process(block, block_fmu):
     assert validate_fmu(str(block_fmu)) == []
     with FMUComponent(block_fmu) as c:
         with pytest.raises(InputError, match="already instantiated"):
-            FMUComponent(block_fmu, "second")
+            FMUComponent(block_fmu, "second")  # pythonfmu 0.7: once per process
         assert [b.name for b in c.blocks] == ["cross", "connector"]
         for b, ref in zip(c.blocks, block.blocks):
             assert np.allclose(b.ref_point, ref.ref_point) and np.allclose(b.axes, ref.axes)
@@ -173,3 +173,97 @@ def test_assembly_from_fmus_equals_in_process(tmp_path):
                           timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert float(proc.stdout.strip().splitlines()[-1]) <= 1e-12
+
+
+LIBCOSIM_SCRIPT = """
+import json, sys
+from fmpy import read_model_description
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimObserver import CosimObserver
+from libcosimpy.CosimSlave import CosimLocalSlave
+path, names = sys.argv[1], json.loads(sys.argv[2])
+vr = {v.name: v.valueReference for v in read_model_description(path).modelVariables}
+ex = CosimExecution.from_step_size(step_size=int(25e9))  # 25 s = 25 Hz per step (nanoseconds)
+idx = ex.add_local_slave(local_slave=CosimLocalSlave(fmu_path=path, instance_name="c"))
+obs = CosimObserver.create_last_value()
+ex.add_observer(observer=obs)
+ex.boolean_initial_value(slave_index=idx, variable_reference=vr["time_is_frequency"], value=True)
+rows = []
+for _ in range(12):
+    ex.step()
+    rows.append(obs.last_real_values(slave_index=idx, variable_references=[vr[n] for n in names]))
+print("RESULT " + json.dumps(rows), flush=True)
+"""
+
+
+def test_libcosim_time_sweep_agrees_with_fmpy(block, block_fmu):
+    """An ordinary third-party master (libcosim, C++) sweeping time drives the FMU through the
+    same frequency response as the fmpy loader."""
+    import json
+    import subprocess
+    import sys
+
+    pytest.importorskip("libcosimpy")
+    names = ["frequency_echo", "D_re[1,1]", "D_im[3,9]", "D_re[7,2]", "T_re[3]"]
+    proc = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, str(block_fmu), json.dumps(names)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    line = next(ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT "))
+    rows = np.array(json.loads(line[7:]))
+    f = rows[:, 0]
+    assert np.allclose(f, 25.0 * np.arange(1, 13))
+    D, T = block.dynamic_stiffness(f)  # = the fmpy loader's result, bit for bit (test above)
+    scale = np.abs(D).max()
+    assert np.abs(rows[:, 1] - D[:, 0, 0].real).max() <= 1e-12 * scale
+    assert np.abs(rows[:, 2] - D[:, 2, 8].imag).max() <= 1e-12 * scale
+    assert np.abs(rows[:, 3] - D[:, 6, 1].real).max() <= 1e-12 * scale
+    assert np.allclose(rows[:, 4], T[:, 2].real, rtol=0, atol=1e-12 * max(np.abs(T).max(), 1e-300))
+
+
+def test_fmutool_check_passes(block_fmu):
+    import shutil
+    import subprocess
+
+    exe = shutil.which("fmutool")
+    if exe is None:
+        pytest.skip("fmu-manipulation-toolbox not installed")
+    proc = subprocess.run([exe, "-input", str(block_fmu), "-check"], capture_output=True, text=True, timeout=300)
+    text = proc.stdout + proc.stderr
+    assert proc.returncode == 0, text
+    assert "compliant with FMI-2.0" in text and "No semantic error" in text
+
+
+def test_fmu_breaking_the_contract_is_refused(block, tmp_path):
+    """An FMU without the D/T outputs, and one whose outputs are NaN, are refused by name."""
+    import dataclasses
+
+    from pythonfmu.builder import FmuBuilder
+
+    script = tmp_path / "uci_test_incomplete.py"
+    script.write_text(
+        "from pythonfmu import Fmi2Slave, Real, Integer, Fmi2Causality, Fmi2Variability\n"
+        "from pythonfmu.enums import Fmi2Initial\n"
+        "class UciTestIncomplete(Fmi2Slave):\n"
+        "    def __init__(self, **kw):\n"
+        "        super().__init__(**kw)\n"
+        "        self.frequency = 0.0\n"
+        "        self.frequency_echo = 0.0\n"
+        "        self.n_interfaces = 1\n"
+        "        self.register_variable(Real('frequency', causality=Fmi2Causality.input))\n"
+        "        self.register_variable(Real('frequency_echo', causality=Fmi2Causality.output, "
+        "initial=Fmi2Initial.exact))\n"
+        "        self.register_variable(Integer('n_interfaces', causality=Fmi2Causality.parameter, "
+        "variability=Fmi2Variability.fixed))\n"
+        "    def do_step(self, t, h):\n"
+        "        return True\n")
+    incomplete = FmuBuilder.build_FMU(script, dest=tmp_path)
+    with pytest.raises(InputError, match="interface_name|missing"):
+        FMUComponent(incomplete)
+    # undamped, with an inner mode exactly at 100 Hz: finite at 0 Hz, non-finite at 100 Hz
+    w2 = block.omega2.copy()
+    w2[0] = (2 * np.pi * 100.0) ** 2
+    broken = dataclasses.replace(block, name="nan_block", omega2=w2, Se_ii=np.zeros_like(block.Se_ii),
+                                 Se_bi=np.zeros_like(block.Se_bi), Se_bb=np.zeros_like(block.Se_bb))
+    with FMUComponent(build_fmu(broken, tmp_path, "nan_block")) as c, np.errstate(divide="ignore", invalid="ignore"):
+        with pytest.raises(InputError, match="non-finite outputs at 100 Hz"):
+            c.dynamic_stiffness([100.0])
