@@ -40,10 +40,10 @@ def _uci_blocks(interfaces) -> list[BoundaryBlock]:
 
 
 def from_matrices(name: str, K, M, interfaces, K_eta=None, eta: float | None = None,
-                  loads: dict | None = None) -> ReducedModel:
+                  loads: dict | None = None, interface_rows=None) -> ReducedModel:
     """A component from reduced matrices whose first 6n rows/columns are the interface DOFs
     (interface by interface, [ux, uy, uz, rx, ry, rz] each) and the rest internal (modal or
-    physical) DOFs.
+    physical) DOFs — or, with ``interface_rows`` (6n row indices, in that DOF order), any order.
 
     Damping: ``K_eta`` (the imaginary part of the stiffness) or a uniform loss factor ``eta``.
     The internal block is condensed exactly: static constraint modes + all internal
@@ -52,6 +52,14 @@ def from_matrices(name: str, K, M, interfaces, K_eta=None, eta: float | None = N
     K, M = np.asarray(K, float), np.asarray(M, float)
     nb = 6 * len(interfaces)
     n = K.shape[0]
+    if interface_rows is not None:
+        rows = np.asarray(interface_rows, int).ravel()
+        if rows.size != nb or len(np.unique(rows)) != nb or rows.min() < 0 or rows.max() >= n:
+            raise InputError(f"component {name!r}: interface_rows must be {nb} distinct row indices in 0..{n - 1}")
+        order = np.concatenate([rows, np.setdiff1d(np.arange(n), rows)])
+        K, M = K[np.ix_(order, order)], M[np.ix_(order, order)]
+        K_eta = None if K_eta is None else np.asarray(K_eta, float)[np.ix_(order, order)]
+        loads = {k: np.asarray(v, float).reshape(n)[order] for k, v in (loads or {}).items()}
     if K.shape != (n, n) or M.shape != (n, n):
         raise InputError(f"component {name!r}: K {K.shape} and M {M.shape} must be square and equal")
     if n < nb:

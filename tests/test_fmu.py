@@ -233,37 +233,67 @@ def test_fmutool_check_passes(block_fmu):
     assert "compliant with FMI-2.0" in text and "No semantic error" in text
 
 
-def test_fmu_breaking_the_contract_is_refused(block, tmp_path):
-    """An FMU without the D/T outputs, and one whose outputs are NaN, are refused by name."""
-    import dataclasses
+BROKEN_SCRIPT = """
+import dataclasses, os, sys
+import numpy as np
+from pythonfmu.builder import FmuBuilder
+from components import test_structure as ts
+from components.errors import InputError
+from components.reduction import craig_bampton
+from fmus.build import build_fmu
+from orchestrator.fmu import FMUComponent
 
-    from pythonfmu.builder import FmuBuilder
+tmp = sys.argv[1]
+results = []
+script = os.path.join(tmp, "uci_test_incomplete.py")
+with open(script, "w") as fh:
+    fh.write(
+        "from pythonfmu import Fmi2Slave, Real, Integer, Fmi2Causality, Fmi2Variability\\n"
+        "from pythonfmu.enums import Fmi2Initial\\n"
+        "class UciTestIncomplete(Fmi2Slave):\\n"
+        "    def __init__(self, **kw):\\n"
+        "        super().__init__(**kw)\\n"
+        "        self.frequency = 0.0\\n"
+        "        self.frequency_echo = 0.0\\n"
+        "        self.n_interfaces = 1\\n"
+        "        self.register_variable(Real('frequency', causality=Fmi2Causality.input))\\n"
+        "        self.register_variable(Real('frequency_echo', causality=Fmi2Causality.output, initial=Fmi2Initial.exact))\\n"
+        "        self.register_variable(Integer('n_interfaces', causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed))\\n"
+        "    def do_step(self, t, h):\\n"
+        "        return True\\n")
+try:
+    FMUComponent(FmuBuilder.build_FMU(script, dest=tmp))
+    results.append("accepted")
+except InputError as exc:
+    results.append(str(exc))
+block = craig_bampton(ts.build(h=0.02, e_rel=1e-4).substructures["sub2"], "uci", modes=10)
+w2 = block.omega2.copy()
+w2[0] = (2 * np.pi * 100.0) ** 2  # undamped inner mode exactly at 100 Hz
+broken = dataclasses.replace(block, name="nan_block", omega2=w2, Se_ii=np.zeros_like(block.Se_ii),
+                             Se_bi=np.zeros_like(block.Se_bi), Se_bb=np.zeros_like(block.Se_bb))
+c = FMUComponent(build_fmu(broken, tmp, "nan_block"))
+with np.errstate(divide="ignore", invalid="ignore"):
+    c.dynamic_stiffness([0.0])
+    try:
+        c.dynamic_stiffness([100.0])
+        results.append("accepted")
+    except InputError as exc:
+        results.append(str(exc))
+print("RESULT|" + "|".join(results), flush=True)
+os._exit(0)  # several pythonfmu FMUs loaded: skip the interpreter teardown (docs/component-contract.md)
+"""
 
-    script = tmp_path / "uci_test_incomplete.py"
-    script.write_text(
-        "from pythonfmu import Fmi2Slave, Real, Integer, Fmi2Causality, Fmi2Variability\n"
-        "from pythonfmu.enums import Fmi2Initial\n"
-        "class UciTestIncomplete(Fmi2Slave):\n"
-        "    def __init__(self, **kw):\n"
-        "        super().__init__(**kw)\n"
-        "        self.frequency = 0.0\n"
-        "        self.frequency_echo = 0.0\n"
-        "        self.n_interfaces = 1\n"
-        "        self.register_variable(Real('frequency', causality=Fmi2Causality.input))\n"
-        "        self.register_variable(Real('frequency_echo', causality=Fmi2Causality.output, "
-        "initial=Fmi2Initial.exact))\n"
-        "        self.register_variable(Integer('n_interfaces', causality=Fmi2Causality.parameter, "
-        "variability=Fmi2Variability.fixed))\n"
-        "    def do_step(self, t, h):\n"
-        "        return True\n")
-    incomplete = FmuBuilder.build_FMU(script, dest=tmp_path)
-    with pytest.raises(InputError, match="interface_name|missing"):
-        FMUComponent(incomplete)
-    # undamped, with an inner mode exactly at 100 Hz: finite at 0 Hz, non-finite at 100 Hz
-    w2 = block.omega2.copy()
-    w2[0] = (2 * np.pi * 100.0) ** 2
-    broken = dataclasses.replace(block, name="nan_block", omega2=w2, Se_ii=np.zeros_like(block.Se_ii),
-                                 Se_bi=np.zeros_like(block.Se_bi), Se_bb=np.zeros_like(block.Se_bb))
-    with FMUComponent(build_fmu(broken, tmp_path, "nan_block")) as c, np.errstate(divide="ignore", invalid="ignore"):
-        with pytest.raises(InputError, match="non-finite outputs at 100 Hz"):
-            c.dynamic_stiffness([100.0])
+
+def test_fmu_breaking_the_contract_is_refused(tmp_path):
+    """An FMU without the interface metadata, and one whose outputs turn non-finite at 100 Hz,
+    are refused with messages naming the file, the variables and the frequency."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", BROKEN_SCRIPT, str(tmp_path)], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    line = next(ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT|"))
+    missing, nan = line.split("|")[1:]
+    assert "missing contract variable" in missing and "interface_name[1]" in missing
+    assert "nan_block.fmu" in nan and "non-finite outputs at 100 Hz" in nan

@@ -1,0 +1,67 @@
+"""Partner reduced matrices (.npz, MatrixMarket, Nastran OP4) with a row → interface-DOF map."""
+import numpy as np
+import pytest
+
+from components.contract import interfaces_of
+from components.errors import InputError
+from components.partner import from_matrix_market, from_npz, from_op4
+from components.reduction import craig_bampton
+
+F = np.array([5.0, 120.0, 480.0, 950.0])
+
+
+@pytest.fixture(scope="module")
+def partner_matrices(structure):
+    """A block's CB-UCI matrices in a scrambled basis and row order, as a partner might send them."""
+    block = craig_bampton(structure.substructures["sub2"], "uci", modes=8)
+    rng = np.random.default_rng(7)
+    nb, m = block.nb, block.n_modes
+    Tm = np.eye(nb + m)
+    Tm[nb:, nb:] = np.linalg.qr(rng.normal(size=(m, m)))[0]
+    Tm[nb:, :nb] = 1e-3 * rng.normal(size=(m, nb))  # internal coordinates carry some interface motion
+    K, M, Ke = (Tm.T @ X @ Tm for X in (block.S, block.W, block.S_eta))
+    perm = rng.permutation(nb + m)  # row order of the partner's file
+    inv = np.argsort(perm)
+    K, M, Ke = (X[np.ix_(perm, perm)] for X in (K, M, Ke))
+    rows = inv[:nb]  # where each interface DOF ended up
+    sym = lambda X: 0.5 * (X + X.T)  # noqa: E731
+    return block, sym(K), sym(M), sym(Ke), rows
+
+
+def _check(block, comp):
+    D0, _ = block.dynamic_stiffness(F)
+    D1, _ = comp.dynamic_stiffness(F)
+    assert np.abs(D1 - D0).max() <= 1e-8 * np.abs(D0).max()
+
+
+def test_npz_route(partner_matrices, tmp_path):
+    block, K, M, Ke, rows = partner_matrices
+    np.savez(tmp_path / "p.npz", K=K, M=M, K_eta=Ke, interface_rows=rows)
+    _check(block, from_npz(tmp_path / "p.npz", "partner", interfaces_of(block)))
+    np.savez(tmp_path / "bad.npz", K=K)
+    with pytest.raises(InputError, match="no array 'M'"):
+        from_npz(tmp_path / "bad.npz", "partner", interfaces_of(block))
+    with pytest.raises(InputError, match="interface_rows"):
+        from_npz(tmp_path / "p.npz", "partner", interfaces_of(block), interface_rows=rows[:5])
+
+
+def test_matrix_market_route(partner_matrices, tmp_path):
+    from scipy.io import mmwrite
+
+    block, K, M, Ke, rows = partner_matrices
+    for name, X in (("K", K), ("M", M), ("Ke", Ke)):
+        mmwrite(str(tmp_path / f"{name}.mtx"), X, precision=17)
+    comp = from_matrix_market(tmp_path / "K.mtx", tmp_path / "M.mtx", "partner", interfaces_of(block),
+                              K_eta_path=tmp_path / "Ke.mtx", interface_rows=rows)
+    _check(block, comp)
+
+
+def test_op4_route_written_with_pynastran(partner_matrices, tmp_path):
+    op4 = pytest.importorskip("pyNastran.op4.op4")
+    block, K, M, Ke, rows = partner_matrices
+    op4.OP4().write_op4(str(tmp_path / "p.op4"), {"KAA": (2, K), "MAA": (2, M), "K4AA": (2, Ke)},
+                        precision="double", is_binary=False)  # binary: pyNastran 1.4.1 + numpy 2 cannot read its own
+    comp = from_op4(tmp_path / "p.op4", "partner", interfaces_of(block), K_eta="K4AA", interface_rows=rows)
+    _check(block, comp)
+    with pytest.raises(InputError, match="no matrix 'BAA'"):
+        from_op4(tmp_path / "p.op4", "partner", interfaces_of(block), K="BAA")
