@@ -129,7 +129,6 @@ def build(h=0.02, order: int = 2, e_rel: float = 1e-4, h_sub: dict | None = None
     full_load = full.traction_load(load_pred, TRACTION)
 
     subs: dict[str, Substructure] = {}
-    connections = []
     for k in range(1, 8):
         region = f"sub{k}"
         hk = (h_sub or {}).get(region, h)
@@ -146,11 +145,18 @@ def build(h=0.02, order: int = 2, e_rel: float = 1e-4, h_sub: dict | None = None
         b.interfaces += [mk(b.model, "cross", r_in), mk(b.model, "connector", r_out)]
         c.interfaces.append(mk(c.model, "block", r_out))
         c.fixed = c.model.nodes_where(lambda x, y, z, d=d: _plane(d, outer)(x, y, z) & _in_arm(d, x, y))
-        connections += [(f"sub3.arm_{name}", f"sub{blk}.cross"), (f"sub{blk}.connector", f"sub{con}.block")]
     cross.loads["F"] = cross.model.traction_load(load_pred, TRACTION)
     for s in subs.values():  # re-run the consistency checks on the completed substructures
         s.__post_init__()
-    return TestStructure(full, fixed, full_load, subs, connections)
+    return TestStructure(full, fixed, full_load, subs, connections())
+
+
+def connections() -> list[tuple[str, str]]:
+    """The interface pairs of the assembled structure: arm ↔ block ↔ connector on each arm."""
+    out = []
+    for name, (_d, blk, con) in ARMS.items():
+        out += [(f"sub3.arm_{name}", f"sub{blk}.cross"), (f"sub{blk}.connector", f"sub{con}.block")]
+    return out
 
 
 def _in_arm(direction, x, y):

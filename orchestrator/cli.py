@@ -52,6 +52,31 @@ def _build(args) -> int:
     return 0
 
 
+def _export_ssp(args) -> int:
+    import tempfile
+
+    from tqdm import tqdm
+
+    from components import test_structure as ts
+    from fmus.build import build_fmu
+
+    from . import catalogue
+    from .ssp import export_ssp
+
+    if args.system != "test-structure":
+        raise InputError(f"unknown system {args.system!r}; the package ships: test-structure")
+    with tempfile.TemporaryDirectory(prefix="uci_ssp_") as tmp:
+        with tqdm(total=2 * len(catalogue.names()), desc="export-ssp", disable=args.no_progress) as bar:
+            comps = catalogue.build_components(quick=args.quick, progress=bar.update)
+            fmus = {}
+            for name, comp in comps.items():
+                fmus[name] = str(build_fmu(comp, tmp, name))
+                bar.update(1)
+        export_ssp(fmus, ts.connections(), args.out, name=args.system)
+    print(f"wrote {args.out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="uci", description="Substructuring with undeformed coupling interfaces")
     sub = p.add_subparsers(dest="command", required=True)
@@ -68,6 +93,12 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--quick", action="store_true", help="coarse meshes")
     b.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     b.set_defaults(func=_build)
+    e = sub.add_parser("export-ssp", help="SSP 1.0 archive of a shipped system: FMUs, bindings, interface pairing")
+    e.add_argument("system", help="system name (test-structure)")
+    e.add_argument("--out", required=True, help="the .ssp file to write")
+    e.add_argument("--quick", action="store_true", help="coarse meshes")
+    e.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    e.set_defaults(func=_export_ssp)
     return p
 
 
