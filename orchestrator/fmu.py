@@ -30,6 +30,7 @@ def _safe_extract(path: str, target: str) -> None:
 
 _EXTRACTED: dict = {}
 _USED: set = set()  # FMU files instantiated in this process (once only: pythonfmu 0.7)
+_MODULES: dict = {}  # pythonfmu module name -> FMU file that brought it into this process
 
 
 def _extracted(path: str) -> str:
@@ -50,7 +51,7 @@ def _extracted(path: str) -> str:
 class FMUComponent:
     """A component FMU (built by ``fmus.build``, or a partner's following the same variables)."""
 
-    def __init__(self, path, instance_name: str | None = None):
+    def __init__(self, path, instance_name: str | None = None, checks: str = "warn"):
         from fmpy import read_model_description
         from fmpy.fmi2 import FMU2Slave
 
@@ -71,6 +72,15 @@ class FMUComponent:
             raise InputError(f"{self.path}: missing contract variable(s) {missing}")
         self._dir = _extracted(self.path)
         key = os.path.realpath(self.path)
+        module_file = os.path.join(self._dir, "resources", "slavemodule.txt")
+        if os.path.exists(module_file):  # a pythonfmu FMU: its Python module is imported by name
+            with open(module_file) as fh:
+                module = fh.read().strip()
+            other = _MODULES.setdefault(module, key)
+            if other != key:
+                raise InputError(f"{self.path}: its Python module {module!r} is already loaded from {other}; two "
+                                 "pythonfmu FMUs with one module name cannot load in one process (pythonfmu "
+                                 "issue #228) — rebuild one of them under another component name")
         if key in _USED:
             raise InputError(f"{self.path}: this FMU was already instantiated in this process; a pythonfmu 0.7 "
                              "FMU can be instantiated once per process (a second fmi2Instantiate fails, or "
@@ -114,6 +124,25 @@ class FMUComponent:
         self._out = np.frombuffer(self._buf, dtype=np.float64)
         self._vr_f = (ctypes.c_uint32 * 1)(self.vars["frequency"].valueReference)
         self._f = (ctypes.c_double * 1)()
+        if checks not in ("warn", "error", "off"):
+            raise ValueError(f"checks={checks!r}: expected 'warn', 'error' or 'off'")
+        if checks != "off":
+            self._check(checks)
+
+    def _check(self, mode):
+        """Reciprocity and passivity of D at a few lines: a warning (default) or an error."""
+        import warnings
+
+        from components import checks as model_checks
+        from components.interfaces import UCIWarning
+
+        D, _ = self.dynamic_stiffness([10.0, 100.0, 1000.0])
+        for res in (model_checks.reciprocity(D, tol=1e-6), model_checks.passivity(D, tol=1e-6)):
+            if not res.passed:
+                msg = f"FMU {self.path}: {res.name} check failed: {res.detail} ({res.value:.3g})"
+                if mode == "error":
+                    raise InputError(msg)
+                warnings.warn(msg, UCIWarning, stacklevel=3)
 
     def _get_reals(self, names) -> np.ndarray:
         return np.array(self.fmu.getReal([self.vars[n].valueReference for n in names]))

@@ -271,7 +271,7 @@ w2 = block.omega2.copy()
 w2[0] = (2 * np.pi * 100.0) ** 2  # undamped inner mode exactly at 100 Hz
 broken = dataclasses.replace(block, name="nan_block", omega2=w2, Se_ii=np.zeros_like(block.Se_ii),
                              Se_bi=np.zeros_like(block.Se_bi), Se_bb=np.zeros_like(block.Se_bb))
-c = FMUComponent(build_fmu(broken, tmp, "nan_block"))
+c = FMUComponent(build_fmu(broken, tmp, "nan_block"), checks="off")  # exercise the per-line check
 with np.errstate(divide="ignore", invalid="ignore"):
     c.dynamic_stiffness([0.0])
     try:
@@ -297,3 +297,48 @@ def test_fmu_breaking_the_contract_is_refused(tmp_path):
     missing, nan = line.split("|")[1:]
     assert "missing contract variable" in missing and "interface_name[1]" in missing
     assert "nan_block.fmu" in nan and "non-finite outputs at 100 Hz" in nan
+
+
+SAME_MODULE_SCRIPT = """
+import os, sys, zipfile
+from components import test_structure as ts
+from components.errors import InputError
+from components.reduction import craig_bampton
+from fmus.build import build_fmu
+from orchestrator.fmu import FMUComponent
+tmp = sys.argv[1]
+s = ts.build(h=0.02, e_rel=1e-4)
+a = build_fmu(craig_bampton(s.substructures["sub1"], "uci", modes=3), os.path.join(tmp, "a"), "twin")
+b = build_fmu(craig_bampton(s.substructures["sub5"], "uci", modes=3), os.path.join(tmp, "b"), "twin")
+out = []
+FMUComponent(a)
+try:
+    FMUComponent(b)
+    out.append("accepted")
+except InputError as exc:
+    out.append(str(exc))
+# an active component (negative damping) is flagged: warning by default, error on request
+import dataclasses, warnings
+red = craig_bampton(s.substructures["sub2"], "uci", modes=5)
+active = dataclasses.replace(red, name="active", Se_bb=-red.Se_bb, Se_ii=-red.Se_ii)
+p = build_fmu(active, os.path.join(tmp, "c"), "active")
+try:
+    FMUComponent(p, checks="error")
+    out.append("accepted")
+except InputError as exc:
+    out.append(str(exc))
+print("RESULT|" + "|".join(out), flush=True)
+os._exit(0)
+"""
+
+
+def test_same_module_name_and_active_components_refused(tmp_path):
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", SAME_MODULE_SCRIPT, str(tmp_path)], capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    same, active = next(ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT|")).split("|")[1:]
+    assert "module 'uci_twin' is already loaded" in same
+    assert "active.fmu" in active and "passivity" in active
