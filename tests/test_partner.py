@@ -65,3 +65,21 @@ def test_op4_route_written_with_pynastran(partner_matrices, tmp_path):
     _check(block, comp)
     with pytest.raises(InputError, match="no matrix 'BAA'"):
         from_op4(tmp_path / "p.op4", "partner", interfaces_of(block), K="BAA")
+
+
+def test_worked_partner_example(tmp_path, monkeypatch):
+    """docs/partner-example.md, run as written (in a subprocess: it loads an FMU)."""
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    doc = (Path(__file__).parents[1] / "docs" / "partner-example.md").read_text()
+    code = re.search(r"```python\n(.*?)```", doc, re.S).group(1) + "\nimport os; os._exit(0)\n"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    errs = dict(ln.rsplit(" ", 1) for ln in proc.stdout.strip().splitlines()[-3:])
+    assert float(errs["reduced matrices"]) < 1e-8
+    assert float(errs["FMU"]) < 1e-12
+    # the stiff connector has D ≈ K − ω²M: 1 Hz lines interpolate linearly to ~1e-9 of D
+    assert float(errs["D(f) table"]) < 1e-8
