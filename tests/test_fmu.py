@@ -342,3 +342,49 @@ def test_same_module_name_and_active_components_refused(tmp_path):
     same, active = next(ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT|")).split("|")[1:]
     assert "module 'uci_twin' is already loaded" in same
     assert "active.fmu" in active and "passivity" in active
+
+
+ECOS_SCRIPT = """
+import json, sys
+from ecospy import EcosSimulation, EcosSimulationStructure
+ss = EcosSimulationStructure()
+ss.add_model("b", sys.argv[1])
+sim = EcosSimulation(structure=ss, step_size=25.0)
+sim.set_bool("b::time_is_frequency", True)
+sim.init(start_time=0)
+names = json.loads(sys.argv[2])
+rows = []
+for _ in range(8):
+    sim.step()
+    rows.append([sim.get_real("b::" + n) for n in names])
+sim.terminate()
+print("RESULT " + json.dumps(rows), flush=True)
+"""
+
+
+def test_ecos_time_sweep_agrees_with_fmpy(block, block_fmu):
+    """ecos (ecospy) runs the FMU too. Its native library needs libtbb.so.12, which the tbb wheel
+    (a dependency of mkl) puts in <prefix>/lib: found through LD_LIBRARY_PATH, no apt needed."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ)
+    env["LD_LIBRARY_PATH"] = os.pathsep.join(p for p in (os.path.join(sys.prefix, "lib"),
+                                                         env.get("LD_LIBRARY_PATH")) if p)
+    probe = subprocess.run([sys.executable, "-c", "import ecospy"], capture_output=True, text=True, env=env)
+    if probe.returncode != 0:
+        pytest.skip(f"ecospy not importable: {probe.stderr.strip().splitlines()[-1:]}")
+    names = ["frequency_echo", "D_re[1,1]", "D_im[3,9]", "T_re[2]"]
+    proc = subprocess.run([sys.executable, "-c", ECOS_SCRIPT, str(block_fmu), json.dumps(names)],
+                          capture_output=True, text=True, timeout=300, env=env)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    rows = np.array(json.loads(next(ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT "))[7:]))
+    f = rows[:, 0]
+    assert np.allclose(f, 25.0 * np.arange(1, 9))
+    D, T = block.dynamic_stiffness(f)
+    scale = np.abs(D).max()
+    assert np.abs(rows[:, 1] - D[:, 0, 0].real).max() <= 1e-12 * scale
+    assert np.abs(rows[:, 2] - D[:, 2, 8].imag).max() <= 1e-12 * scale
+    assert np.allclose(rows[:, 3], T[:, 1].real, rtol=0, atol=1e-12 * max(np.abs(T).max(), 1e-300))
