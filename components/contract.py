@@ -30,7 +30,7 @@ def interfaces_of(component: ReducedModel) -> list[dict]:
     return [{"name": b.name, "ref_point": b.ref_point.tolist(), "axes": b.axes.tolist()} for b in component.blocks]
 
 
-def _uci_blocks(interfaces) -> list[BoundaryBlock]:
+def uci_blocks(interfaces) -> list[BoundaryBlock]:
     out = []
     for k, i in enumerate(interfaces):
         ref = np.asarray(i["ref_point"], float).reshape(3)
@@ -94,7 +94,7 @@ def from_matrices(name: str, K, M, interfaces, K_eta=None, eta: float | None = N
     if np.abs(Se_ii - np.diag(diag_e)).max(initial=0) <= 1e-10 * max(np.abs(diag_e).max(initial=0), 1e-300):
         Se_ii = diag_e
     G = {k: np.concatenate([P.T @ f, Phi.T @ f]) for k, f in loads.items()}
-    return ReducedModel(name, "matrices", _uci_blocks(interfaces), sym(P.T @ K @ P), sym(P.T @ K_eta @ P),
+    return ReducedModel(name, "matrices", uci_blocks(interfaces), sym(P.T @ K @ P), sym(P.T @ K_eta @ P),
                         sym(P.T @ M @ P), P.T @ K_eta @ Phi, P.T @ M @ Phi, w2, Se_ii, G)
 
 
@@ -126,6 +126,6 @@ def load_component(path) -> ReducedModel:
     except (OSError, ValueError, KeyError) as exc:
         raise InputError(f"{path}: cannot read component file: {exc}") from None
     G = {k[3:]: v for k, v in arrays.items() if k.startswith("G__")}
-    return ReducedModel(meta["name"], meta["method"], _uci_blocks(meta["interfaces"]), arrays["S_bb"],
+    return ReducedModel(meta["name"], meta["method"], uci_blocks(meta["interfaces"]), arrays["S_bb"],
                         arrays["Se_bb"], arrays["W_bb"], arrays["Se_bi"], arrays["W_bi"], arrays["omega2"],
                         arrays["Se_ii"], G)

@@ -92,6 +92,14 @@ class BoundaryBlock:
         return slice(self.start, self.start + self.size)
 
 
+def find_block(blocks, name: str, owner: str) -> BoundaryBlock:
+    """The interface ``name`` among ``blocks`` of component ``owner`` (clear error otherwise)."""
+    for b in blocks:
+        if b.name == name:
+            return b
+    raise InputError(f"component {owner!r} has no interface {name!r} (it has {[b.name for b in blocks]})")
+
+
 @dataclass
 class ReducedModel:
     """Reduced substructure: generalised coordinates q = [q_Σ (boundary), q_Λ (modal)].
@@ -141,11 +149,7 @@ class ReducedModel:
         return np.block([[self.W_bb, self.W_bi], [self.W_bi.T, np.eye(self.n_modes)]])
 
     def block(self, name: str) -> BoundaryBlock:
-        for b in self.blocks:
-            if b.name == name:
-                return b
-        raise InputError(f"component {self.name!r} has no interface {name!r} "
-                         f"(it has {[b.name for b in self.blocks]})")
+        return find_block(self.blocks, name, self.name)
 
     def _blocks_at(self, omega: float):
         w2 = omega**2

@@ -13,14 +13,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .contract import uci_blocks
 from .errors import InputError
-from .reduction import BoundaryBlock
-
-
-def _blocks(interfaces) -> list[BoundaryBlock]:
-    return [BoundaryBlock(str(i["name"]), "uci", 6 * k, 6, np.asarray(i["ref_point"], float).reshape(3),
-                          np.asarray(i.get("axes", np.eye(3)), float).reshape(3, 3))
-            for k, i in enumerate(interfaces)]
+from .reduction import find_block
 
 
 @dataclass
@@ -38,7 +33,7 @@ class TabulatedComponent:
     def __post_init__(self):
         self.f_table = np.asarray(self.f_table, float)
         self.D_table = np.asarray(self.D_table, complex)
-        self.blocks = _blocks(self.interfaces)
+        self.blocks = uci_blocks(self.interfaces)
         self.nb = 6 * len(self.blocks)
         where = f"{self.source or self.name}"
         if self.D_table.shape != (len(self.f_table), self.nb, self.nb):
@@ -53,10 +48,7 @@ class TabulatedComponent:
             self.T_table = np.asarray(self.T_table, complex).reshape(len(self.f_table), self.nb)
 
     def block(self, name):
-        for b in self.blocks:
-            if b.name == name:
-                return b
-        raise InputError(f"component {self.name!r} has no interface {name!r}")
+        return find_block(self.blocks, name, self.name)
 
     def dynamic_stiffness(self, f_hz, load=None):
         f_hz = np.atleast_1d(np.asarray(f_hz, float))

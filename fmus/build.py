@@ -43,11 +43,11 @@ def build_fmu(component, out_dir, name: str | None = None) -> Path:
         script.write_text(_SCRIPT.format(name=name, cls=cls))
         npz = Path(tmp) / COMPONENT_FILE
         save_component(component, npz)
-        part = out_dir / f".{name}.fmu.tmp"
+        partial = out_dir / f".{name}.partial.fmu"  # renamed into place only when complete
         try:
-            FmuBuilder.build_FMU(script, dest=part.with_suffix(".fmu"), project_files=[npz])
-            os.replace(part.with_suffix(".fmu"), dest)
+            FmuBuilder.build_FMU(script, dest=partial, project_files=[npz])
+            os.replace(partial, dest)
         finally:
-            if part.with_suffix(".fmu").exists():
-                part.with_suffix(".fmu").unlink()
+            if partial.exists():
+                partial.unlink()
     return dest

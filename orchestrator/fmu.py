@@ -14,7 +14,7 @@ import zipfile
 import numpy as np
 
 from components.errors import InputError
-from components.reduction import BoundaryBlock
+from components.reduction import BoundaryBlock, find_block
 
 
 def _safe_extract(path: str, target: str) -> None:
@@ -152,10 +152,7 @@ class FMUComponent:
         return v.decode() if isinstance(v, bytes) else v
 
     def block(self, name):
-        for b in self.blocks:
-            if b.name == name:
-                return b
-        raise InputError(f"FMU {self.path}: no interface {name!r} (it has {[b.name for b in self.blocks]})")
+        return find_block(self.blocks, name, f"{self.name} ({self.path})")
 
     def dynamic_stiffness(self, f_hz, load=None):
         """D (n_f, 6n, 6n) and T (n_f, 6n) from the FMU, one setReal/getReal per line."""
