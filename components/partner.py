@@ -1,4 +1,4 @@
-"""Partner models as reduced matrices: NumPy ``.npz``, MatrixMarket and Nastran OP4.
+"""Partner models as reduced matrices: NumPy ``.npz``, MatrixMarket, Nastran OP4 and DMIG.
 
 Every route ends in :func:`components.contract.from_matrices`: the interface DOFs are named by a
 map from matrix rows to the 6n interface DOFs (``interface_rows``; default: the first 6n rows),
@@ -76,3 +76,43 @@ def from_op4(path, name: str, interfaces, K="KAA", M="MAA", K_eta=None, eta=None
         get[label] = _dense(mats[key].data)
     return from_matrices(name, get["K"], get["M"], interfaces, K_eta=get.get("K_eta"), eta=eta,
                          interface_rows=interface_rows)
+
+
+def from_dmig(path, name: str, interfaces, interface_dofs, K="KAAX", M="MAAX", K_eta=None, eta=None):
+    """Nastran DMIG matrices in a bulk/punch file (read with pyyeti; pyNastran 1.4.1's BDF reader
+    does not run under numpy 2). ``interface_dofs`` lists the (grid, component) of each of the 6n
+    interface DOFs in [ux, uy, uz, rx, ry, rz] order per interface; the other DOFs are internal."""
+    try:
+        from pyyeti.nastran import bulk
+    except ImportError:
+        raise InputError("reading DMIG needs pyyeti (pip install pyyeti)") from None
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        raise InputError(f"{path}: DMIG file not found")
+    try:
+        mats = {k.upper(): v for k, v in bulk.rddmig(path).items()}
+    except Exception as exc:  # noqa: BLE001
+        raise InputError(f"{path}: cannot read DMIG: {exc}") from None
+    names = {"K": K, "M": M, "K_eta": K_eta}
+    frames = {}
+    for label, key in names.items():
+        if key is None:
+            continue
+        if key.upper() not in mats:
+            raise InputError(f"{path}: no DMIG matrix {key!r} (has {sorted(mats)})")
+        frames[label] = mats[key.upper()]
+    dofs = list(dict.fromkeys([tuple(map(int, d)) for df in frames.values() for d in df.index]))
+    pos = {d: k for k, d in enumerate(dofs)}
+    mats_dense = {}
+    for label, df in frames.items():
+        X = np.zeros((len(dofs), len(dofs)))
+        r = [pos[tuple(map(int, d))] for d in df.index]
+        c = [pos[tuple(map(int, d))] for d in df.columns]
+        X[np.ix_(r, c)] = df.to_numpy(dtype=float)
+        mats_dense[label] = X
+    try:
+        rows = [pos[(int(g), int(c))] for g, c in interface_dofs]
+    except KeyError as exc:
+        raise InputError(f"{path}: interface DOF (grid, component) {exc.args[0]} is not in the DMIG matrices") from None
+    return from_matrices(name, mats_dense["K"], mats_dense["M"], interfaces, K_eta=mats_dense.get("K_eta"),
+                         eta=eta, interface_rows=rows)

@@ -83,3 +83,27 @@ def test_worked_partner_example(tmp_path, monkeypatch):
     assert float(errs["FMU"]) < 1e-12
     # the stiff connector has D ≈ K − ω²M: 1 Hz lines interpolate linearly to ~1e-9 of D
     assert float(errs["D(f) table"]) < 1e-8
+
+
+def test_dmig_route_written_with_pyyeti(partner_matrices, tmp_path):
+    pytest.importorskip("pyyeti")
+    import pandas as pd
+    from pyyeti.nastran import bulk
+
+    from components.partner import from_dmig
+
+    block, K, M, Ke, rows = partner_matrices
+    n = K.shape[0]
+    # the partner's DOFs: internal DOFs as scalar points 1001.., interface DOFs on grids 11 and 12
+    labels = [(1001 + k, 0) for k in range(n)]
+    iface_dofs = [(11 + i // 6, i % 6 + 1) for i in range(block.nb)]
+    for i, r in enumerate(rows):
+        labels[r] = iface_dofs[i]
+    idx = pd.MultiIndex.from_tuples(labels, names=["ID", "DOF"])
+    frames = {k: pd.DataFrame(X, index=idx, columns=idx) for k, X in (("kaax", K), ("maax", M), ("k4aax", Ke))}
+    with open(tmp_path / "p.pch", "w") as fh:
+        bulk.wtdmig(fh, frames)
+    comp = from_dmig(tmp_path / "p.pch", "partner", interfaces_of(block), iface_dofs, K_eta="K4AAX")
+    _check(block, comp)
+    with pytest.raises(InputError, match="not in the DMIG"):
+        from_dmig(tmp_path / "p.pch", "partner", interfaces_of(block), [(99, 1)] * block.nb)
