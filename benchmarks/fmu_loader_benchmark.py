@@ -50,3 +50,5 @@ def main(argv=None):
 
 if __name__ == "__main__":
     main()
+    sys.stdout.flush()
+    os._exit(0)  # pythonfmu 0.7 FMUs may crash the interpreter teardown (docs/component-contract.md)

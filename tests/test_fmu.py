@@ -24,19 +24,57 @@ def block_fmu(block, tmp_path_factory):
     return build_fmu(block, tmp_path_factory.mktemp("fmu"), "block2")
 
 
+LOADER_SCRIPT = """
+import json, os, sys
+import numpy as np
+from components.errors import InputError
+from orchestrator.fmu import FMUComponent
+f = np.array(json.loads(sys.argv[2]))
+c = FMUComponent(sys.argv[1])
+try:
+    FMUComponent(sys.argv[1], "second")
+    second = "accepted"
+except InputError as exc:
+    second = str(exc)
+D, T = c.dynamic_stiffness(f)
+c.close()
+out = dict(blocks=[[b.name, b.ref_point.tolist(), b.axes.tolist()] for b in c.blocks], second=second,
+           D_re=D.real.tolist(), D_im=D.imag.tolist(), T_re=T.real.tolist(), T_im=T.imag.tolist())
+print("RESULT " + json.dumps(out), flush=True)
+os._exit(0)  # pythonfmu 0.7 FMUs may crash the interpreter teardown (docs/component-contract.md)
+"""
+
+
+def run_script(code, *args, env=None):
+    """Run code that loads FMUs in its own process (it prints ``RESULT <json>`` and leaves with
+    os._exit): the pytest process never loads a pythonfmu FMU, whose native layer can corrupt the
+    interpreter at teardown."""
+    import json
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", code, *map(str, args)], capture_output=True, text=True,
+                          timeout=600, env=env)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads(next(ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT "))[7:])
+
+
 def test_fmu_validates_and_matches_in_process(block, block_fmu):
+    import json
+
     from fmpy.validation import validate_fmu
 
     assert validate_fmu(str(block_fmu)) == []
-    with FMUComponent(block_fmu) as c:
-        with pytest.raises(InputError, match="already instantiated"):
-            FMUComponent(block_fmu, "second")  # pythonfmu 0.7: once per process
-        assert [b.name for b in c.blocks] == ["cross", "connector"]
-        for b, ref in zip(c.blocks, block.blocks):
-            assert np.allclose(b.ref_point, ref.ref_point) and np.allclose(b.axes, ref.axes)
-        D, T = c.dynamic_stiffness(F)
+    res = run_script(LOADER_SCRIPT, block_fmu, json.dumps(F.tolist()))
+    assert "already instantiated" in res["second"]  # pythonfmu 0.7: once per process
+    assert [b[0] for b in res["blocks"]] == ["cross", "connector"]
+    for (name, ref, axes), b in zip(res["blocks"], block.blocks):
+        assert np.allclose(ref, b.ref_point) and np.allclose(axes, b.axes)
+    D = np.array(res["D_re"]) + 1j * np.array(res["D_im"])
+    T = np.array(res["T_re"]) + 1j * np.array(res["T_im"])
     D0, T0 = block.dynamic_stiffness(F)
     assert np.abs(D - D0).max() <= 1e-12 * np.abs(D0).max()
+    assert np.abs(T - T0).max() <= 1e-12 * max(np.abs(T0).max(), 1e-300)
     checks.reciprocity(D).require()
     checks.passivity(D).require()
 
@@ -45,15 +83,10 @@ def _simulate(fmu, **kw):
     """fmpy's own master, in a fresh process: pythonfmu cannot load one FMU from two extraction
     folders in one process (upstream issue #228), and simulate_fmu extracts anew."""
     import json
-    import subprocess
-    import sys
 
-    code = ("import json, sys, fmpy; kw = json.loads(sys.argv[2]); r = fmpy.simulate_fmu(sys.argv[1], **kw); "
-            "print(json.dumps({n: r[n].tolist() for n in r.dtype.names}))")
-    out = subprocess.run([sys.executable, "-c", code, str(fmu), json.dumps(kw)], capture_output=True, text=True,
-                         timeout=300)
-    assert out.returncode == 0, out.stderr
-    return {k: np.array(v) for k, v in json.loads(out.stdout.strip().splitlines()[-1]).items()}
+    code = ("import json, os, sys, fmpy; kw = json.loads(sys.argv[2]); r = fmpy.simulate_fmu(sys.argv[1], **kw); "
+            "print('RESULT ' + json.dumps({n: r[n].tolist() for n in r.dtype.names}), flush=True); os._exit(0)")
+    return {k: np.array(v) for k, v in run_script(code, fmu, json.dumps(kw)).items()}
 
 
 def test_time_as_frequency_gives_the_same_sweep(block, block_fmu):
@@ -193,6 +226,8 @@ for _ in range(12):
     ex.step()
     rows.append(obs.last_real_values(slave_index=idx, variable_references=[vr[n] for n in names]))
 print("RESULT " + json.dumps(rows), flush=True)
+import os
+os._exit(0)
 """
 
 
@@ -359,6 +394,8 @@ for _ in range(8):
     rows.append([sim.get_real("b::" + n) for n in names])
 sim.terminate()
 print("RESULT " + json.dumps(rows), flush=True)
+import os
+os._exit(0)
 """
 
 
