@@ -21,12 +21,16 @@ def _cms_study(args) -> int:
         settings = dataclasses.replace(settings, mode_factor=args.mode_factor)
     f, responses, rows = cms_study.run(settings, progress=not args.no_progress)
     cms_study.write_outputs(args.out, f, responses, rows, settings)
-    worst = {}
-    for method, modes, _e, band, err in rows:
-        worst[(method, modes)] = max(worst.get((method, modes), 0.0), float(err))
+    soft, overall = {}, {}
+    for method, modes, e, _band, err in rows:
+        key = (method, modes)
+        overall[key] = max(overall.get(key, 0.0), float(err))
+        if float(e) <= 1e-3:
+            soft[key] = max(soft.get(key, 0.0), float(err))
     print(f"wrote {args.out}/cms_study.csv, cms_study.png, response.png, cms_study.h5")
-    for (method, modes), err in worst.items():
-        print(f"  {method:>3} {modes:>9}: worst band relative difference {err:.2e}")
+    print("worst band relative difference to direct FE:   E_rel <= 1e-3   all E_rel")
+    for key, err in overall.items():
+        print(f"  {key[0]:>3} {key[1]:>9} inner modes {soft.get(key, float('nan')):16.2e} {err:11.2e}")
     return 0
 
 
