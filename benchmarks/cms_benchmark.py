@@ -27,11 +27,9 @@ from components import test_structure as ts  # noqa: E402
 from components.assembly import Assembly  # noqa: E402
 from components.reduction import craig_bampton, frequency_response  # noqa: E402
 from components.solvers import backend_name  # noqa: E402
+from orchestrator.catalogue import SOFT  # noqa: E402
 from orchestrator.cms_study import band_rel_diff  # noqa: E402
 from orchestrator.io import write_csv  # noqa: E402
-
-
-SOFT = ("sub2", "sub4", "sub6")
 
 
 def main(argv=None):

@@ -189,20 +189,23 @@ class ReducedModel:
         D = np.empty((len(f_hz), nb, nb), complex)
         T = np.empty((len(f_hz), nb), complex)
         for k, f in enumerate(f_hz):
-            A_bb, A_bi, A_ii = self._blocks_at(2 * np.pi * f)
-            if self.diagonal:  # A_ΣΛ A_ΛΛ⁻¹ by scaling columns
-                Y = A_bi / A_ii if self.n_modes else np.zeros_like(A_bi)
-                D[k] = A_bb - Y @ A_bi.T
-                T[k] = -(g[:nb] - Y @ g[nb:])
-            else:
-                X = np.linalg.solve(A_ii, np.column_stack([A_bi.T, g[nb:]]))
-                D[k] = A_bb - A_bi @ X[:, :nb]
-                T[k] = -(g[:nb] - A_bi @ X[:, nb])
+            D[k], T[k] = self.condense(f, g)
         if D.nbytes <= MEMO_BYTES:
             while memo and sum(d.nbytes for d, _ in memo.values()) + D.nbytes > MEMO_BYTES:
                 memo.pop(next(iter(memo)))  # oldest first
             memo[key] = (D, T)
         return D, T
+
+    def condense(self, f_hz: float, g: np.ndarray):
+        """One frequency line of Eq 5.1: D = A_ΣΣ − A_ΣΛ A_ΛΛ⁻¹ A_ΛΣ, T = −(G_Σ − A_ΣΛ A_ΛΛ⁻¹ G_Λ),
+        for the generalised load vector ``g``. Not memoised (the FMU's hot path)."""
+        nb = self.nb
+        A_bb, A_bi, A_ii = self._blocks_at(2 * np.pi * f_hz)
+        if self.diagonal:  # A_ΣΛ A_ΛΛ⁻¹ by scaling columns
+            Y = A_bi / A_ii if self.n_modes else np.zeros_like(A_bi)
+        else:
+            Y = np.linalg.solve(A_ii, A_bi.T).T  # A_ΛΛ symmetric
+        return A_bb - Y @ A_bi.T, -(g[:nb] - Y @ g[nb:])
 
     def recover(self, f_hz: float, q_b: np.ndarray, load: str | None = None) -> np.ndarray:
         """Full generalised coordinates q for boundary motion q_b at one frequency."""

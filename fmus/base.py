@@ -42,6 +42,8 @@ class ComponentSlave(Fmi2Slave):
         path = os.path.join(self.resources or ".", COMPONENT_FILE)
         self.component = load_component(path)
         self._base_Se = (self.component.Se_bb.copy(), self.component.Se_bi.copy(), self.component.Se_ii.copy())
+        self._g = self.component.load_vector(next(iter(self.component.G), None))
+        self._loss = 1.0
         n = self.component.nb
         self.n = n
         self._real: list | None = []  # during registration: value per value reference (None: not Real)
@@ -138,10 +140,11 @@ class ComponentSlave(Fmi2Slave):
         key = (vals[self.vr_frequency], vals[self.vr_loss])
         if key != self._cache_key:
             c = self.component
-            c.Se_bb, c.Se_bi, c.Se_ii = (key[1] * x for x in self._base_Se)
-            c.__dict__.pop("_memo", None)
-            D, T = c.dynamic_stiffness([key[0]], next(iter(c.G), None))
-            self._D, self._T = D[0], T[0]
+            if key[1] != self._loss:  # loss_scale changed: rescale the damping once
+                c.Se_bb, c.Se_bi, c.Se_ii = (key[1] * x for x in self._base_Se)
+                c.__dict__.pop("_memo", None)
+                self._loss = key[1]
+            self._D, self._T = c.condense(key[0], self._g)
             vals[self._sD] = np.concatenate([self._D.real.ravel(), self._D.imag.ravel()])
             vals[self._sT] = np.concatenate([self._T.real, self._T.imag])
             vals[self.vr_echo] = key[0]
