@@ -190,3 +190,25 @@ def test_static_condensation_is_exact_at_zero_frequency_for_any_truncation(modes
     D_ref, T_ref = _exact_schur(sub, 0.0)
     assert np.linalg.norm(D[0] - D_ref) < 1e-9 * np.linalg.norm(D_ref)
     assert np.linalg.norm(T[0] - T_ref) < 1e-9 * np.linalg.norm(T_ref)
+
+
+def test_load_correction_mode_restores_the_static_response():
+    """With a truncated set, the static load-correction mode makes the recovered static field
+    under an internal load exact (interfaces clamped): u = K_ΛΛ⁻¹ f_Λ. Without it, the
+    discarded modes' static flexibility is missing."""
+    sub = _bar_sub()
+    free = sub.free_dofs()
+    iface = np.concatenate([FEModel.dofs_of(i.nodes) for i in sub.interfaces])
+    inner = np.setdiff1d(free, iface)
+    K = sub.model.K
+    exact = np.zeros(sub.model.ndof)
+    exact[inner] = np.linalg.solve(K[inner][:, inner].toarray(), sub.loads["top"][inner])
+    exact = exact / (1 + 1j * STEEL.eta)  # hysteretic: the static stiffness is (1 + iη)K
+    errs = {}
+    for load_modes in (True, False):
+        red = craig_bampton(sub, "uci", modes=2, load_modes=load_modes)
+        q = red.recover(0.0, np.zeros(red.nb), "top")
+        u = red.displacement(q)
+        errs[load_modes] = np.linalg.norm(u - exact) / np.linalg.norm(exact)
+    assert errs[True] < 1e-9
+    assert errs[False] > 1e-3
