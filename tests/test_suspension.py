@@ -27,10 +27,10 @@ model = "link_arm"
 parameters = {{ mesh_size = 0.02 }}
 [components.bushing1]
 model = "bushing"
-parameters = {{ inner_radius = 0.012, outer_radius = 0.03, length = 0.06, n_radial = 3, rubber_range = {{ modulus = [0.5, 6.0] }} }}
+parameters = {{ inner_radius = 0.012, outer_radius = 0.022, length = 0.06, n_radial = 3 }}
 [components.bushing2]
 model = "bushing"
-parameters = {{ inner_radius = 0.012, outer_radius = 0.03, length = 0.06, n_radial = 3, rubber_range = {{ modulus = [0.5, 6.0] }} }}
+parameters = {{ inner_radius = 0.012, outer_radius = 0.022, length = 0.06, n_radial = 3 }}
 placement = {{ position = [0.0, 0.4, 0.0], angles_deg = [0.0, 90.0, 0.0] }}
 [components.car]
 model = "car_body"
@@ -85,13 +85,39 @@ def test_steel_parts_against_unreduced_fe():
             assert _rel(Dr[k], De[k]) < tol, (mod.__name__, f[k], _rel(Dr[k], De[k]))
         checks.reciprocity(Dr).require()
         checks.passivity(Dr).require()
+        if mod is link_arm:  # the thin-walled mesh carries the exact mass of the design's boxes and holes
+            assert abs(sub.model.mass() - link_arm.mass(link_arm.design())) < 1e-9 * sub.model.mass()
         if mod is car_body:
             fb = np.arange(100.0, 501.0, 10.0)
             D = red.dynamic_stiffness(fb)[0]
             for i in (0, 1, 2, 6, 7, 8):  # translational driving points of both mounts
                 mean = np.exp(np.mean(np.log(np.abs(D[:, i, i]))))
                 assert 1e6 <= mean <= 1e8, (i, mean)
-            assert np.sum(np.sqrt(red.omega2) / (2 * np.pi) < 500.0) >= 5  # body modes inside 0–500 Hz
+            n500 = np.sum(np.sqrt(red.omega2) / (2 * np.pi) < 500.0)
+            assert 15 <= n500 <= 30, n500  # the ladder body's clamped-mount modes below 500 Hz (docs: 23)
+
+
+def test_default_parts_have_their_documented_properties():
+    """docs/suspension.md, 'Default parts': each computed property inside the range stated for real parts."""
+    from components.parts.bushing import Bushing
+    from orchestrator.system import load_system
+
+    spec = load_system("suspension").components
+    arm = link_arm.design(spec["arm"].parameters.get("design", link_arm.PARAMETERS["design"]))
+    assert 2.0 <= link_arm.mass(arm) <= 4.0  # pressed-steel / forged link arms of ~0.4 m
+    assert 0.002 <= arm.member_wall <= 0.004 and 0.003 <= arm.eye_wall <= 0.005
+    eye = link_arm.STEEL.rho * ((2 * (arm.bore + arm.eye_wall)) ** 2 - (2 * arm.bore) ** 2) * arm.eye_length
+    assert 0.3 <= eye <= 0.45, eye  # a tube eye of 3–5 mm wall
+    assert abs(link_arm.mass(link_arm.design("solid_bar")) - 11.31) < 0.01  # the first stand-in, kept by name
+    for b in ("bushing1", "bushing2"):
+        g = spec[b].parameters
+        terms = Bushing(g["inner_radius"], g["outer_radius"], g["length"]).terms([100.0])
+        radial, axial = abs(terms["radial"][0]), abs(terms["axial"][0])
+        assert 5e6 <= radial <= 15e6, radial  # suspension link bushings at 100 Hz
+        assert 5.0 <= radial / axial <= 15.0, radial / axial
+        assert abs(g["outer_radius"] - arm.bore) < 1e-12  # the bushing fills the arm's eye
+    eta = spec["car"].parameters.get("loss_factor", car_body.PARAMETERS["loss_factor"])
+    assert 0.03 <= eta <= 0.05  # a trimmed body
 
 
 def test_energy_balance(model, nominal):
@@ -153,27 +179,26 @@ def test_orientation_changes_power_by_large_factors(model):
     assert all(r["median_ratio_above_200hz"] > 1.2 for r in rows)
 
 
-def test_orientation_matters_most_above_200hz_with_stiff_bushings(model):
-    """The thesis finds the orientation matters most above ~200 Hz. Here that depends on where the
-    arm's mounted (rigid-body-on-bushings) resonances lie: with the soft default rubber they are at
-    20–130 Hz and the orientation matters most there; with a 5× stiffer compound (a typical
-    suspension bushing) they move up and the effect concentrates above 200 Hz (docs/suspension.md)."""
+def test_orientation_pattern_of_the_default_parts(model):
+    """With parts of realistic mass and stiffness the arm's in-plane mounted resonances sit at ~70, ~240 and
+    ~445 Hz, and for the x force the orientation of bushing 1 matters most above 200 Hz — the thesis's finding
+    (max/min up to ~40 for x and Ω1x) — while for the y force the ~70 Hz yaw of the arm on bushing 2's axial
+    stiffness dominates, which turning bushing 2 detunes (docs/suspension.md explains the layout dependence)."""
     from orchestrator.studies import orientation
     from orchestrator.sweep import evaluate_points
 
-    p0 = {b: model.components[b].tunable_parameters() for b in ("bushing1", "bushing2")}
-    try:
-        for b in ("bushing1", "bushing2"):
-            model.set_parameters(b, {"rubber.G0": 5 * p0[b]["rubber.G0"], "rubber.Ginf": 5 * p0[b]["rubber.Ginf"]})
-        pts, labels = orientation.points(model, angles=np.arange(1.0, 181.0, 15.0))
-        rows = orientation.summary(model.f_hz, labels, evaluate_points(model, pts), ["x", "y"])
-        above = {(r["excitation"], r["angle_name"]): r["median_ratio_above_200hz"] > r["median_ratio_below_200hz"]
-                 for r in rows}
-        assert all(above[(e, a)] for e in ("x", "y") for a in ("omega1x", "omega1y")), above  # bushing 1 (Fig 5.3)
-        assert sum(above.values()) >= 6, above
-    finally:
-        for b in ("bushing1", "bushing2"):
-            model.set_parameters(b, {"rubber.G0": p0[b]["rubber.G0"], "rubber.Ginf": p0[b]["rubber.Ginf"]})
+    pts, labels = orientation.points(model, angles=np.arange(1.0, 181.0, 15.0))
+    rows = {(r["excitation"], r["angle_name"]): r
+            for r in orientation.summary(model.f_hz, labels, evaluate_points(model, pts), ["x", "y"])}
+    for a in ("omega1x", "omega1y"):
+        r = rows[("x", a)]
+        assert r["median_ratio_above_200hz"] > 2 * r["median_ratio_below_200hz"], r
+        assert r["f_at_max_ratio_hz"] > 200.0, r
+    assert 10.0 <= rows[("x", "omega1x")]["max_ratio_above_200hz"] <= 100.0
+    assert rows[("y", "omega1x")]["median_ratio_above_200hz"] > rows[("y", "omega1x")]["median_ratio_below_200hz"]
+    for a in ("omega2y", "omega2z"):
+        r = rows[("y", a)]
+        assert r["median_ratio_below_200hz"] > r["median_ratio_above_200hz"], r
 
 
 @pytest.mark.parametrize("kind", ["pythonfmu", "native"])

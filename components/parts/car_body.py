@@ -11,19 +11,27 @@ docs/suspension.md gives its numbers). Frame in the suspension's global frame:
   a 70 mm leg rising from the cross member at x = −0.08 and an arm reaching along +x to under the
   bushing. Any mount force bends one of its legs, which puts the mounts' driving-point stiffness
   in the range of real body attachment points in every direction (a post on a solid member would
-  be ~10⁹ N/m along the member's axis).
+  be ~10⁹ N/m along the member's axis);
+* design ``floor_panel`` only: a 1 mm steel floor panel under the whole frame (1.70 × 0.94 m, bonded to
+  the rails' and cross members' lower faces), which adds the panel modal density of a body-in-white —
+  ~170 modes below 500 Hz instead of ~23 — at 65 000 FE DOFs and a reduction of a few minutes.
 
-Interfaces ``mount1``/``mount2``: the top-face nodes of the posts, rigid (UCI), with the reference
-point at the bushing centre above (the bracket/bolt is taken rigid), component axes. Steel with a
-loss factor of 0.02 standing for joints and trim damping. CB-UCI with all fixed-interface modes
-below ``freq_limit``.
+Interfaces ``mount1``/``mount2``: the top-face nodes of the brackets, rigid (UCI), with the reference
+point at the bushing centre above (the bracket/bolt is taken rigid), component axes. CB-UCI with all
+fixed-interface modes below ``freq_limit``.
 
-Parameters (:data:`PARAMETERS`): ``mesh_size`` [m] per axis (hex2), ``freq_limit`` [Hz].
+Parameters (:data:`PARAMETERS`): ``design`` (:data:`DESIGNS`), ``loss_factor`` (structural η of the body:
+0.04, a trimmed body; 0.01–0.02 is a body-in-white without trim; docs/suspension.md), ``mesh_size`` [m] per
+axis (hex2) and ``freq_limit`` [Hz] (``None``: the design's). The tunable ``loss_scale`` multiplies η
+without a new reduction.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from ..errors import InputError
 from ..fe.interfaces import make_interface
 from ..fe.materials import STEEL
 from ..fe.mesh import box_union_mesh
@@ -31,9 +39,9 @@ from ..fe.solid import FEModel
 from ..reduction.craig_bampton import Substructure, reduce_uci
 from .base import take
 
-PARAMETERS = {"mesh_size": [0.04, 0.02, 0.02], "freq_limit": 2000.0}
+PARAMETERS = {"design": "ladder", "loss_factor": 0.04, "mesh_size": None, "freq_limit": None}
 CACHED = True
-BODY_STEEL = STEEL.with_(eta=0.02)  # joints and trim damping of an untrimmed body
+TRIMMED_ETA = 0.04  # trimmed body (0.03–0.05); a bare body-in-white 0.01–0.02
 MOUNTS = {"mount1": np.array([0.0, 0.0, 0.0]), "mount2": np.array([0.0, 0.40, 0.0])}
 RAILS_Y = (-0.25, 0.65)
 CROSS_X = (-1.00, -0.08, 0.50)
@@ -45,7 +53,33 @@ ARM_TOP = -0.024  # top face of the bracket arm = the mount interface (bushing c
 ARM_END = 0.02
 
 
-def boxes():
+@dataclass(frozen=True)
+class CarBodyDesign:
+    """A stand-in body: the ladder frame, optionally a floor panel, and its default mesh and mode limit."""
+
+    name: str
+    floor_thickness: float = 0.0  # 0: no floor panel
+    mesh_size: tuple = (0.04, 0.02, 0.02)
+    freq_limit: float = 2000.0
+
+
+DESIGNS = {
+    "ladder": CarBodyDesign("ladder"),
+    # the panel's bending wave at 500 Hz is 0.14 m long: 40 mm triquadratic elements (3.5 per wavelength);
+    # modes up to 2 × 500 Hz
+    "floor_panel": CarBodyDesign("floor_panel", floor_thickness=0.001, mesh_size=(0.04, 0.04, 0.02),
+                                 freq_limit=1000.0),
+}
+
+
+def design(name: str) -> CarBodyDesign:
+    if name not in DESIGNS:
+        raise InputError(f"unknown car body design {name!r}; the package ships {', '.join(DESIGNS)}")
+    return DESIGNS[name]
+
+
+def boxes(d: CarBodyDesign | None = None):
+    d = d or DESIGNS["ladder"]
     out = []
     for y in RAILS_Y:
         out.append(("body", (X0, y - W / 2, Z0), (X1, y + W / 2, Z1)))
@@ -56,11 +90,17 @@ def boxes():
         y0, y1 = p[1] - LEG / 2, p[1] + LEG / 2
         out.append(("body", (xl, y0, Z1), (xl + LEG, y1, ARM_TOP - LEG)))  # leg
         out.append(("body", (xl, y0, ARM_TOP - LEG), (ARM_END, y1, ARM_TOP)))  # arm
+    if d.floor_thickness > 0:
+        out.append(("body", (X0, RAILS_Y[0] - W / 2, Z0 - d.floor_thickness), (X1, RAILS_Y[1] + W / 2, Z0)))
     return out
 
 
-def build(h=(0.04, 0.02, 0.02), order: int = 2) -> Substructure:
-    model = FEModel(box_union_mesh(boxes(), h), {"body": BODY_STEEL}, order=order)
+def build(h=None, order: int = 2, d: CarBodyDesign | None = None, loss_factor: float = TRIMMED_ETA) -> Substructure:
+    d = d or DESIGNS["ladder"]
+    if not (np.isfinite(loss_factor) and loss_factor >= 0):
+        raise InputError(f"car body: loss_factor {loss_factor!r} must be ≥ 0")
+    h = d.mesh_size if h is None else h
+    model = FEModel(box_union_mesh(boxes(d), h), {"body": STEEL.with_(eta=float(loss_factor))}, order=order)
     tol = 1e-9
     ifaces = []
     for name, p in MOUNTS.items():
@@ -72,5 +112,12 @@ def build(h=(0.04, 0.02, 0.02), order: int = 2) -> Substructure:
 
 def make(parameters: dict, name: str = "car"):
     """The CB-UCI reduced body (fixed-interface modes below ``freq_limit``)."""
-    p = take(parameters, PARAMETERS, f"component {name!r}")
-    return reduce_uci(build(h=tuple(p["mesh_size"])), p["freq_limit"], name)
+    where = f"component {name!r}"
+    p = take(parameters, PARAMETERS, where)
+    try:
+        d = design(p["design"])
+        h = d.mesh_size if p["mesh_size"] is None else tuple(p["mesh_size"])
+        limit = d.freq_limit if p["freq_limit"] is None else float(p["freq_limit"])
+        return reduce_uci(build(h=h, d=d, loss_factor=float(p["loss_factor"])), limit, name)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None

@@ -1,27 +1,48 @@
-"""A generic steel link arm with two bushing eyes and a loaded knuckle face (thesis Fig 5.2, paper C).
+"""A steel link arm with two bushing eyes and a loaded knuckle face (thesis Fig 5.2, paper C).
 
-Geometry (arm frame = the suspension's global frame at nominal placement), a closed U of
-rectangular steel members in the x–y plane (box-union hex mesh):
+Layout (arm frame = the suspension's global frame at nominal placement), a closed U of rectangular
+members in the x–y plane (box-union hex mesh, :func:`components.fe.mesh.box_union_mesh`):
 
-* eye 1 at E1 = (0, 0, 0), bore axis **z** (bushing 1), square bore of side 2·``bore_radius``;
-* eye 2 at E2 = (0, 0.40, 0), bore axis **x** (bushing 2);
-* members along y = 0 and y = 0.40 from the eyes to x = 0.40 and one along x = 0.40 joining them
-  (eye 2, whose bore runs along x, joins its member through a 20 mm web beyond the bore end);
-* a knuckle pad at x = 0.40 … 0.44 whose outer face (x = 0.44, the red surface of Fig 5.2) carries a
-  uniformly distributed unit traction: load cases ``x`` and ``y`` (1 Pa along global x or y).
+* eye 1 at E1 = (0, 0, 0), bore axis **z** (bushing 1), square bore of half-width ``bore`` (the bushing's
+  outer radius);
+* eye 2 at E2 = (0, 0.40, 0), bore axis **x** (bushing 2), joined to its member by an end plate
+  (``cap`` thick) beyond the bore end;
+* members along y = 0 and y = 0.40 from the eyes to x = 0.40 and one along x = 0.40 joining them;
+* a knuckle plate on the outer side of the x = 0.40 member whose outer face (the red surface of Fig 5.2)
+  carries a uniformly distributed unit traction: load cases ``x`` and ``y`` (1 Pa along global x or y).
+
+A design (:class:`LinkArmDesign`) gives the sections: closed thin-walled box members (``member_wall``;
+``None`` for solid bars) and square-tube eyes (``eye_wall``). Two are shipped (:data:`DESIGNS`):
+
+* ``pressed_steel`` (default) — the section of a pressed/welded steel link arm: 35 × 30 mm box members of
+  2.5 mm sheet, tube eyes of 4 mm wall for Ø44 mm bushings, a 10 mm knuckle plate; 3.7 kg;
+* ``solid_bar`` — solid 30 × 24 mm bars and 12 mm-wall eyes for Ø60 mm bushings; 11.3 kg (the first
+  stand-in arm, kept for comparison).
+
+docs/suspension.md tabulates each dimension with the range seen in real arms.
 
 Interfaces ``eye1``/``eye2``: the bore-wall nodes, rigid (UCI), reference point at the eye centre,
 component axes. Reduced by CB-UCI (thesis ch. 4) with every fixed-interface mode below
 ``freq_limit`` (≥ 1.5 × 500 Hz) plus static load-correction modes.
 
-Parameters (:data:`PARAMETERS`): ``mesh_size`` [m] (hex2 elements; 12 mm is mesh-converged within
-0.1 % of the unreduced model, docs/suspension.md), ``freq_limit`` [Hz], ``knuckle`` (add the knuckle
-face as a third interface, where a wheel hub mounts).
+Parameters (:data:`PARAMETERS`): ``design`` (a name in :data:`DESIGNS`), ``geometry`` (a table of
+:class:`LinkArmDesign` fields overriding the design's), ``mesh_size`` [m] (hex2 elements, one through a
+thin wall; docs/suspension.md gives the mesh convergence), ``freq_limit`` [Hz], ``knuckle`` (add the
+knuckle face as a third interface, where a wheel hub mounts).
+
+Examples
+--------
+>>> from components.parts import link_arm
+>>> round(link_arm.mass(link_arm.design("pressed_steel")), 2), round(link_arm.mass(link_arm.design("solid_bar")), 2)
+(3.72, 11.31)
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, fields, replace
+
 import numpy as np
 
+from ..errors import InputError
 from ..fe.interfaces import make_interface
 from ..fe.materials import STEEL
 from ..fe.mesh import box_union_mesh
@@ -29,74 +50,159 @@ from ..fe.solid import FEModel
 from ..reduction.craig_bampton import Substructure, reduce_uci
 from .base import take
 
-PARAMETERS = {"mesh_size": 0.012, "freq_limit": 4000.0, "knuckle": False}
+PARAMETERS = {"design": "pressed_steel", "geometry": None, "mesh_size": 0.012, "freq_limit": 4000.0,
+              "knuckle": False}
 CACHED = True
 ARM_STEEL = STEEL.with_(eta=0.005)  # a welded/bolted steel arm: structural loss factor 0.005
 E1 = np.array([0.0, 0.0, 0.0])
 E2 = np.array([0.0, 0.40, 0.0])
-KNUCKLE_X = 0.40
-PAD = 0.04
-BORE = 0.03  # bore half-width = bushing outer radius
-WALL = 0.012
-EYE_LEN = 0.06  # along the bore axis
-BEAM_W, BEAM_T = 0.03, 0.024  # member width (in plane) and thickness (z)
-CAP = 0.02  # web joining eye 2 (bore along x) to its member
+KNUCKLE_X = 0.40  # axis of the member joining the two side members
+PAD_Y, PAD_Z = 0.06, 0.04  # knuckle plate, y × z
 
 
-def _eye(axis: int, centre, name="arm"):
-    """Four boxes forming a square tube of inner half-width BORE along ``axis`` around ``centre``."""
+@dataclass(frozen=True)
+class LinkArmDesign:
+    """Sections of the link arm [m]; the layout (eye centres, member axes) is fixed."""
+
+    name: str
+    bore: float = 0.022  # bore half-width = the bushing's outer radius
+    eye_wall: float = 0.004
+    eye_length: float = 0.06  # along the bore axis = the bushing length
+    member_width: float = 0.035  # in the x–y plane
+    member_height: float = 0.030  # along z
+    member_wall: float | None = 0.0025  # None: solid bars
+    cap: float = 0.006  # end plate joining eye 2 (bore along x) to its member
+    pad: float = 0.010  # knuckle plate thickness (x)
+
+    def validate(self) -> "LinkArmDesign":
+        where = f"link arm design {self.name!r}"
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "name" or (f.name == "member_wall" and v is None):
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (np.isfinite(v) and v > 0):
+                raise InputError(f"{where}: {f.name} = {v!r} must be a length > 0 [m]")
+        o = self.bore + self.eye_wall
+        if self.member_wall is not None and not 2 * self.member_wall < min(self.member_width, self.member_height):
+            raise InputError(f"{where}: member_wall {self.member_wall} m leaves no hollow in a "
+                             f"{self.member_width} × {self.member_height} m member (use member_wall = none for solid)")
+        if not self.member_height / 2 <= min(o, self.eye_length / 2):
+            raise InputError(f"{where}: a member {self.member_height} m high does not fit on an eye of outer "
+                             f"half-width {o} m and length {self.eye_length} m")
+        if not self.member_width / 2 <= o:
+            raise InputError(f"{where}: a member {self.member_width} m wide does not fit on an eye of outer "
+                             f"half-width {o} m")
+        if not self.eye_length / 2 + self.cap < KNUCKLE_X - self.member_width:
+            raise InputError(f"{where}: eye 2 and its end plate reach the far member")
+        return self
+
+
+DESIGNS = {
+    "pressed_steel": LinkArmDesign("pressed_steel"),
+    "solid_bar": LinkArmDesign("solid_bar", bore=0.03, eye_wall=0.012, member_width=0.03, member_height=0.024,
+                               member_wall=None, cap=0.02, pad=0.04),
+}
+
+
+def design(name: str = "pressed_steel", geometry: dict | None = None) -> LinkArmDesign:
+    """A shipped design, optionally with fields overridden by ``geometry``."""
+    if name not in DESIGNS:
+        raise InputError(f"unknown link arm design {name!r}; the package ships {', '.join(DESIGNS)}")
+    d = DESIGNS[name]
+    if geometry:
+        if not isinstance(geometry, dict):
+            raise InputError(f"link arm geometry must be a table of dimensions, got {geometry!r}")
+        known = {f.name for f in fields(LinkArmDesign)} - {"name"}
+        unknown = sorted(set(geometry) - known)
+        if unknown:
+            raise InputError(f"link arm geometry: unknown field(s) {unknown}; known: {', '.join(sorted(known))}")
+        d = replace(d, **geometry)
+    return d.validate()
+
+
+def _eye(d: LinkArmDesign, axis: int, centre, name="arm"):
+    """Outer box and bore (hole) of a square tube of inner half-width ``d.bore`` along ``axis``."""
     c = np.asarray(centre, float)
-    o = BORE + WALL
-    lo_ax, hi_ax = -EYE_LEN / 2, EYE_LEN / 2
-    others = [d for d in range(3) if d != axis]
-    boxes = []
-    p, q = others
-    for (plo, phi), (qlo, qhi) in [((-o, -BORE), (-o, o)), ((BORE, o), (-o, o)),
-                                     ((-BORE, BORE), (-o, -BORE)), ((-BORE, BORE), (BORE, o))]:
-        lo, hi = np.zeros(3), np.zeros(3)
-        lo[axis], hi[axis] = lo_ax, hi_ax
-        lo[p], hi[p], lo[q], hi[q] = plo, phi, qlo, qhi
-        boxes.append((name, tuple(c + lo), tuple(c + hi)))
-    return boxes
+    o, r = d.bore + d.eye_wall, d.bore
+    lo, hi = np.full(3, -o), np.full(3, o)
+    lo[axis], hi[axis] = -d.eye_length / 2, d.eye_length / 2
+    hlo, hhi = np.full(3, -r), np.full(3, r)
+    hlo[axis], hhi[axis] = lo[axis], hi[axis]
+    return (name, tuple(c + lo), tuple(c + hi)), (tuple(c + hlo), tuple(c + hhi))
 
 
-def boxes():
-    o = BORE + WALL
-    hw, ht = BEAM_W / 2, BEAM_T / 2
-    out = _eye(2, E1) + _eye(0, E2)
-    out += [("arm", (o, -hw, -ht), (KNUCKLE_X - hw, hw, ht)),  # member y = 0
-            ("arm", (EYE_LEN / 2, E2[1] - o, -o), (EYE_LEN / 2 + CAP, E2[1] + o, o)),  # web closing eye 2's end
-            ("arm", (EYE_LEN / 2 + CAP, E2[1] - hw, -ht), (KNUCKLE_X - hw, E2[1] + hw, ht)),  # member y = 0.40
-            ("arm", (KNUCKLE_X - hw, -hw, -ht), (KNUCKLE_X + hw, E2[1] + hw, ht)),  # member x = 0.40
-            ("arm", (KNUCKLE_X + hw, 0.2 - 0.03, -0.02), (KNUCKLE_X + hw + PAD, 0.2 + 0.03, 0.02))]  # knuckle pad
-    return out
+def _member(d: LinkArmDesign, lo, hi, axis: int):
+    """A member box and, for a thin-walled design, its hollow (open along ``axis``: the ends close on the
+    neighbouring eye wall, end plate or member)."""
+    box = ("arm", tuple(lo), tuple(hi))
+    if d.member_wall is None:
+        return box, None
+    t = d.member_wall
+    hlo, hhi = np.array(lo, float) + t, np.array(hi, float) - t
+    hlo[axis], hhi[axis] = lo[axis], hi[axis]
+    return box, (tuple(hlo), tuple(hhi))
 
 
-KNUCKLE = np.array([KNUCKLE_X + BEAM_W / 2 + PAD, 0.2, 0.0])  # centre of the knuckle face
+def geometry(d: LinkArmDesign):
+    """(boxes, holes) of the arm for :func:`components.fe.mesh.box_union_mesh`."""
+    o = d.bore + d.eye_wall
+    hw, ht = d.member_width / 2, d.member_height / 2
+    K = KNUCKLE_X
+    parts = [_eye(d, 2, E1), _eye(d, 0, E2),
+             _member(d, (o, -hw, -ht), (K - hw, hw, ht), 0),  # member y = 0
+             _member(d, (d.eye_length / 2 + d.cap, E2[1] - hw, -ht), (K - hw, E2[1] + hw, ht), 0),  # y = 0.40
+             _member(d, (K - hw, -hw, -ht), (K + hw, E2[1] + hw, ht), 1)]  # member x = 0.40
+    boxes = [p[0] for p in parts]
+    holes = [p[1] for p in parts if p[1] is not None]
+    if d.member_wall is not None:  # the cross member is closed at its two ends
+        t = d.member_wall
+        lo, hi = holes[-1]
+        holes[-1] = ((lo[0], -hw + t, lo[2]), (hi[0], E2[1] + hw - t, hi[2]))
+    boxes.append(("arm", (d.eye_length / 2, E2[1] - o, -o), (d.eye_length / 2 + d.cap, E2[1] + o, o)))  # end plate
+    boxes.append(("arm", (K + hw, 0.2 - PAD_Y / 2, -PAD_Z / 2), (K + hw + d.pad, 0.2 + PAD_Y / 2, PAD_Z / 2)))
+    return boxes, holes
 
 
-def build(h: float = 0.012, order: int = 2, knuckle: bool = False) -> Substructure:
+def _box_volume(lo, hi) -> float:
+    return float(np.prod(np.asarray(hi) - np.asarray(lo)))
+
+
+def mass(d: LinkArmDesign) -> float:
+    """Exact mass [kg] of the design's boxes minus its holes (steel, ρ = 7800 kg/m³)."""
+    boxes, holes = geometry(d.validate())
+    return ARM_STEEL.rho * (sum(_box_volume(b[1], b[2]) for b in boxes) - sum(_box_volume(*h) for h in holes))
+
+
+def knuckle_point(d: LinkArmDesign) -> np.ndarray:
+    """Centre of the knuckle face (where the traction acts and a wheel hub mounts)."""
+    return np.array([KNUCKLE_X + d.member_width / 2 + d.pad, 0.2, 0.0])
+
+
+def build(d: LinkArmDesign | None = None, h: float = 0.012, order: int = 2, knuckle: bool = False) -> Substructure:
     """The link arm as a substructure: interfaces eye1, eye2 (and with ``knuckle`` a third, ``knuckle``:
     the knuckle face, where a wheel's hub mounts); loads x, y."""
-    model = FEModel(box_union_mesh(boxes(), h), {"arm": ARM_STEEL}, order=order)
+    d = (d or DESIGNS["pressed_steel"]).validate()
+    boxes, holes = geometry(d)
+    model = FEModel(box_union_mesh(boxes, h, holes=holes), {"arm": ARM_STEEL}, order=order)
     tol = 1e-9
 
     def bore(axis, centre):
-        others = [d for d in range(3) if d != axis]
+        others = [k for k in range(3) if k != axis]
 
         def pred(x, y, z):
             X = np.vstack([x, y, z]) - np.asarray(centre)[:, None]
             a, b = np.abs(X[others[0]]), np.abs(X[others[1]])
-            on_wall = ((np.abs(a - BORE) < tol) & (b <= BORE + tol)) | ((np.abs(b - BORE) < tol) & (a <= BORE + tol))
-            return on_wall & (np.abs(X[axis]) <= EYE_LEN / 2 + tol)
+            on_wall = (((np.abs(a - d.bore) < tol) & (b <= d.bore + tol))
+                       | ((np.abs(b - d.bore) < tol) & (a <= d.bore + tol)))
+            return on_wall & (np.abs(X[axis]) <= d.eye_length / 2 + tol)
         return pred
 
     ifaces = [make_interface(model, "eye1", where=bore(2, E1), ref_point=E1),
               make_interface(model, "eye2", where=bore(0, E2), ref_point=E2)]
-    face_x = KNUCKLE_X + BEAM_W / 2 + PAD
-    face = lambda x, y, z: np.abs(x - face_x) < tol  # noqa: E731
+    kp = knuckle_point(d)
+    face = lambda x, y, z: np.abs(x - kp[0]) < tol  # noqa: E731
     if knuckle:
-        ifaces.append(make_interface(model, "knuckle", where=face, ref_point=KNUCKLE))
+        ifaces.append(make_interface(model, "knuckle", where=face, ref_point=kp))
     loads = {"x": model.traction_load(face, (1.0, 0.0, 0.0)), "y": model.traction_load(face, (0.0, 1.0, 0.0))}
     return Substructure("arm", model, ifaces, loads=loads)
 
@@ -104,4 +210,8 @@ def build(h: float = 0.012, order: int = 2, knuckle: bool = False) -> Substructu
 def make(parameters: dict, name: str = "arm"):
     """The CB-UCI reduced arm (fixed-interface modes below ``freq_limit``, static load modes)."""
     p = take(parameters, PARAMETERS, f"component {name!r}")
-    return reduce_uci(build(h=p["mesh_size"], knuckle=bool(p["knuckle"])), p["freq_limit"], name)
+    try:
+        d = design(p["design"], p["geometry"])
+    except InputError as exc:
+        raise InputError(f"component {name!r}: {exc}") from None
+    return reduce_uci(build(d, h=p["mesh_size"], knuckle=bool(p["knuckle"])), p["freq_limit"], name)
