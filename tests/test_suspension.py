@@ -201,6 +201,36 @@ def test_orientation_pattern_of_the_default_parts(model):
         assert r["median_ratio_below_200hz"] > r["median_ratio_above_200hz"], r
 
 
+def test_loss_sensitivity_points_scale_the_receiver_damping(model, tmp_path):
+    """``--loss-factors``: each point sets the body's loss_scale to η / η_built, which gives the D(ω) of a body
+    built with loss_factor = η (checked against one built so), and the sensitivity table is written per η."""
+    from orchestrator.studies import orientation
+    from orchestrator.sweep import evaluate_points
+
+    assert orientation.receiver_loss_factor(model) == pytest.approx(car_body.PARAMETERS["loss_factor"])
+    pts, labels = orientation.loss_points(model, [0.02, 0.05], angles=np.array([1.0, 91.0]))
+    assert len(pts) == 2 * 8 and {lb[2] for lb in labels} == {0.02, 0.05}
+    assert pts[0][("car", "loss_scale")] == pytest.approx(0.5)
+    car, f = model.components["car"], np.array([60.0, 150.0, 420.0])
+    try:
+        car.set_parameters({"loss_scale": 0.5})
+        D_half = car.dynamic_stiffness(f)[0]
+    finally:
+        car.set_parameters({"loss_scale": 1.0})
+    built = car_body.make({"mesh_size": [0.05, 0.025, 0.025], "loss_factor": 0.02}, "car")
+    assert _rel(D_half, built.dynamic_stiffness(f)[0]) < 1e-8
+    res = evaluate_points(model, pts)
+    files = orientation.write_loss_sensitivity(str(tmp_path), model, labels, res)
+    with open(tmp_path / "loss_sensitivity.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 2 * 4 * 2 and {float(r["receiver_loss_factor"]) for r in rows} == {0.02, 0.05}
+    assert all(float(r["max_ratio"]) >= 1.0 for r in rows)
+    assert (tmp_path / files[1]).stat().st_size > 10_000
+    with pytest.raises(InputError, match="loss factor"):
+        orientation.run_study("suspension", str(tmp_path / "bad"), loss_factors=[-0.01])
+    assert not (tmp_path / "bad").exists()
+
+
 @pytest.mark.parametrize("kind", ["pythonfmu", "native"])
 def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind):
     """Build the four FMUs, run the same system through them (each FMU in its own worker process): the

@@ -32,21 +32,95 @@ def points(model, angles=ANGLES) -> tuple[list[dict], list[tuple[str, float]]]:
     return pts, labels
 
 
-def summary(f, labels, res, loads) -> list[dict]:
-    """Max/min ratio of the total power over the angles of each family, per excitation."""
+def summary(f, labels, res, loads, paths=()) -> list[dict]:
+    """Max/min ratio of the total power over the angles of each family, per excitation; with ``paths`` also
+    the range over the angles of each path's share of the power summed over 400–500 Hz (Fig 5.5) [%]."""
     rows = []
     fam = np.array([lb[0] for lb in labels])
+    band = (f >= BAND[0]) & (f <= BAND[1])
+    nan = float("nan")
     for li, load in enumerate(loads):
         for label, _c, _p in FAMILIES:
             P = res["power_total"][fam == label][:, :, li]  # (n_angles, n_f)
             ratio = P.max(axis=0) / P.min(axis=0)
             lo, hi = f < 200.0, f >= 200.0
-            rows.append(dict(excitation=load, angle_name=label, max_ratio=float(ratio.max()),
-                             f_at_max_ratio_hz=float(f[np.argmax(ratio)]),
-                             median_ratio_below_200hz=float(np.median(ratio[lo])) if lo.any() else float("nan"),
-                             median_ratio_above_200hz=float(np.median(ratio[hi])) if hi.any() else float("nan"),
-                             max_ratio_above_200hz=float(ratio[hi].max()) if hi.any() else float("nan")))
+            row = dict(excitation=load, angle_name=label, max_ratio=float(ratio.max()),
+                       f_at_max_ratio_hz=float(f[np.argmax(ratio)]),
+                       median_ratio_below_200hz=float(np.median(ratio[lo])) if lo.any() else nan,
+                       median_ratio_above_200hz=float(np.median(ratio[hi])) if hi.any() else nan,
+                       max_ratio_above_200hz=float(ratio[hi].max()) if hi.any() else nan)
+            for pi, p in enumerate(paths):
+                share = (100 * res["power_path"][fam == label][:, band, pi, li].sum(axis=1) / P[:, band].sum(axis=1)
+                         if band.any() else np.full(1, nan))
+                row[f"share_{p}_400_500hz_min_percent"] = float(share.min())
+                row[f"share_{p}_400_500hz_max_percent"] = float(share.max())
+            rows.append(row)
     return rows
+
+
+def receiver_loss_factor(model) -> float:
+    """The loss factor of the system's receiver as built (a built-in ``car_body``: its ``loss_factor`` ×
+    ``loss_scale``), the reference of ``--loss-factors``."""
+    from components.errors import InputError
+    from components.parts import car_body
+
+    spec = model.spec.components[model.spec.receiver]
+    if spec.kind != "car_body":
+        raise InputError(f"--loss-factors: the receiver {model.spec.receiver!r} is not a built-in car_body, so its "
+                         "loss factor is not known; vary its loss_scale with uci sweep instead")
+    return float(spec.parameters.get("loss_factor", car_body.PARAMETERS["loss_factor"])) * float(
+        spec.parameters.get("loss_scale", 1.0))
+
+
+def loss_points(model, loss_factors, angles=ANGLES):
+    """The rotation points once per receiver loss factor (its ``loss_scale`` = η / η as built)."""
+    eta0 = receiver_loss_factor(model)
+    pts, labels = points(model, angles)
+    out_pts, out_labels = [], []
+    for eta in loss_factors:
+        for pt, lb in zip(pts, labels):
+            out_pts.append({**pt, (model.spec.receiver, "loss_scale"): eta / eta0})
+            out_labels.append((lb[0], lb[1], float(eta)))
+    return out_pts, out_labels
+
+
+def write_loss_sensitivity(out, model, labels, res) -> list[str]:
+    """loss_sensitivity.csv/.png: the orientation summary per receiver loss factor."""
+    plt = pyplot()
+    f = model.f_hz
+    loads = [ld.name for ld in model.spec.loads]
+    paths = [p[1] for p in model.paths]
+    etas = sorted({lb[2] for lb in labels})
+    eta_of = np.array([lb[2] for lb in labels])
+    rows = []
+    for eta in etas:
+        sel = eta_of == eta
+        sub = {k: v[sel] for k, v in res.items()}
+        for r in summary(f, [lb[:2] for lb, s in zip(labels, sel) if s], sub, loads, paths):
+            rows.append({"receiver_loss_factor": eta, **r})
+    with atomic_path(f"{out}/loss_sensitivity.csv") as tmp:
+        with open(tmp, "w") as fh:
+            fh.write(",".join(rows[0]) + "\n")
+            for r in rows:
+                fh.write(",".join(str(v) for v in r.values()) + "\n")
+    fig, axes = plt.subplots(len(loads), 3, figsize=(15, 3.8 * len(loads)), squeeze=False)
+    colours = {"omega1x": "tab:blue", "omega1y": "tab:green", "omega2y": "tab:grey", "omega2z": "tab:red"}
+    for li, load in enumerate(loads):
+        for label, _, _ in FAMILIES:
+            rr = [r for r in rows if r["excitation"] == load and r["angle_name"] == label]
+            e = [r["receiver_loss_factor"] for r in rr]
+            for c, key in enumerate(("median_ratio_below_200hz", "median_ratio_above_200hz", "max_ratio_above_200hz")):
+                axes[li, c].plot(e, [r[key] for r in rr], "o-", color=colours[label], label=GREEK[label])
+                axes[li, c].set_title(f"{key.replace('_', ' ')}, excitation {load}")
+                axes[li, c].set_xlabel("receiver (car body) loss factor η")
+                axes[li, c].set_ylabel("max/min power over the angles")
+                axes[li, c].grid(True, alpha=0.3)
+        axes[li, 0].legend(fontsize=7)
+    fig.suptitle("Orientation effect vs the car body's loss factor")
+    fig.tight_layout()
+    save_figure(fig, f"{out}/loss_sensitivity.png")
+    plt.close(fig)
+    return ["loss_sensitivity.csv", "loss_sensitivity.png"]
 
 
 def write_outputs(out, model, labels, res, nominal) -> list[str]:
@@ -70,7 +144,7 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
                     block = np.column_stack([np.full(n_f, ang[k]), f, res["power_total"][k, :, li],
                                              res["power_path"][k, :, :, li]])
                     np.savetxt(fh, block, fmt=f"{load},{fam[k]}," + ",".join(["%.10g"] * block.shape[1]))
-    rows = summary(f, labels, res, loads)
+    rows = summary(f, labels, res, loads, paths)
     with atomic_path(f"{out}/orientation_summary.csv") as tmp:
         with open(tmp, "w") as fh:
             fh.write(",".join(rows[0]) + "\n")
@@ -179,14 +253,21 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
 
 
 def run_study(system: str, out: str, fmu_dir: str | None = None, scheduler: str | None = None,
-              workers: int | None = None, chunk_size: int = 20, progress: bool = True) -> list[str]:
+              workers: int | None = None, chunk_size: int = 20, progress: bool = True,
+              loss_factors=None) -> list[str]:
     """``uci orientation-study``: the four rotation families on ``system`` (default the shipped
-    suspension), checkpointed in ``out``; returns the report lines."""
+    suspension), checkpointed in ``out``; with ``loss_factors`` the same once per car-body loss factor
+    (loss_sensitivity.csv/.png); returns the report lines."""
     import time
 
     from ..model import build_system
     from ..sweep import run_points
 
+    from components.errors import InputError
+
+    for eta in loss_factors or ():
+        if not (np.isfinite(eta) and eta >= 0):
+            raise InputError(f"--loss-factors: {eta!r} is not a loss factor ≥ 0")
     t0 = time.perf_counter()
     model = build_system(system, progress=progress, fmu_dir=fmu_dir)
     try:
@@ -194,17 +275,21 @@ def run_study(system: str, out: str, fmu_dir: str | None = None, scheduler: str 
         t1 = time.perf_counter()
         nominal = model.evaluate()
         pts, labels = points(model)
-        res = run_points(model, pts, out, scheduler=scheduler, chunk_size=chunk_size, workers=workers,
+        lpts, llabels = loss_points(model, loss_factors) if loss_factors else ([], [])
+        res = run_points(model, pts + lpts, out, scheduler=scheduler, chunk_size=chunk_size, workers=workers,
                          progress=progress)
         t2 = time.perf_counter()
-        files = write_outputs(out, model, labels, res, nominal)
+        main = {k: v[:len(pts)] for k, v in res.items()}
+        files = write_outputs(out, model, labels, main, nominal)
+        if lpts:
+            files += write_loss_sensitivity(out, model, llabels, {k: v[len(pts):] for k, v in res.items()})
     finally:
         model.close()
-    n = len(pts) * len(model.f_hz) * len(model.spec.loads)
+    n = (len(pts) + len(lpts)) * len(model.f_hz) * len(model.spec.loads)
     lines = [f"wrote {out}/: {', '.join(files)}",
              f"{n} coupled solves in {t2 - t1:.1f} s (components {t1 - t0:.1f} s, outputs {time.perf_counter() - t2:.1f} s)",
              "max/min power over the angles of one rotation (median below / above 200 Hz; maximum; max above 200 Hz):"]
-    for r in summary(model.f_hz, labels, res, [ld.name for ld in model.spec.loads]):
+    for r in summary(model.f_hz, labels, main, [ld.name for ld in model.spec.loads]):
         lines.append(f"  excitation {r['excitation']} {r['angle_name']}: {r['median_ratio_below_200hz']:8.3g} / "
                      f"{r['median_ratio_above_200hz']:8.3g}; max {r['max_ratio']:.3g} at {r['f_at_max_ratio_hz']:g} Hz; "
                      f"{r['max_ratio_above_200hz']:.3g}")
