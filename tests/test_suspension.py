@@ -201,6 +201,21 @@ def test_orientation_pattern_of_the_default_parts(model):
         assert r["median_ratio_below_200hz"] > r["median_ratio_above_200hz"], r
 
 
+def test_mounted_modes_of_the_default_parts(model):
+    """The rigid arm on its bushings (body held): its rigid-body mass from D′ is the arm's exact mass, and the
+    in-plane modes that shape the orientation result sit where docs/suspension.md says (yaw ~70 Hz, x ~240 Hz,
+    y ~445 Hz: the x-translation mode above 200 Hz is what makes bushing 1's orientation matter there)."""
+    from orchestrator.studies import orientation
+
+    rows, M = orientation.mounted_modes(model)
+    assert M[0, 0] == pytest.approx(link_arm.mass(link_arm.design()), rel=1e-3)
+    assert np.allclose(np.diag(M)[:3], M[0, 0], rtol=1e-3)
+    f = {r["dominant"]: r["frequency_hz"] for r in rows}
+    assert sorted(f) == sorted(["ux", "uy", "uz", "rx", "ry", "rz"])
+    assert 50 < f["rz"] < 100 and 200 < f["ux"] < 300 and 380 < f["uy"] < 500
+    assert all(a["frequency_hz"] <= b["frequency_hz"] for a, b in zip(rows, rows[1:]))
+
+
 def test_loss_sensitivity_points_scale_the_receiver_damping(model, tmp_path):
     """``--loss-factors``: each point sets the body's loss_scale to η / η_built, which gives the D(ω) of a body
     built with loss_factor = η (checked against one built so), and the sensitivity table is written per η."""

@@ -12,7 +12,7 @@ import numpy as np
 
 from components.contract import DOF_NAMES
 
-from ..io import atomic_path, prepare_output_folder, save_figure
+from ..io import atomic_path, prepare_output_folder, save_figure, write_csv
 from ..plotting import pyplot
 
 FAMILIES = (("omega1x", "bushing1", "angle_x"), ("omega1y", "bushing1", "angle_y"),
@@ -30,6 +30,69 @@ def points(model, angles=ANGLES) -> tuple[list[dict], list[tuple[str, float]]]:
             pts.append({(comp, param): nominal + a})
             labels.append((label, float(a)))
     return pts, labels
+
+
+def mounted_modes(model, f_ref: float = 100.0) -> tuple[list[dict], np.ndarray]:
+    """The loaded component (the arm) as a rigid body on the rest of the system with the receiver held:
+    the mounted modes that decide where turning a bushing matters (docs/suspension.md).
+
+    M (6 × 6, about the loaded component's first interface point, global axes) is the rigid-body projection
+    of its D′ at the lowest line, M = −Re GᵀD′G / ω² (a free body's D has no static part along rigid motions);
+    K is the rest of the system at the line nearest ``f_ref`` (bushings: their D′; every DOF off the loaded
+    component condensed statically, the receiver's held), Re GᵀK G. G maps the 6 rigid coordinates onto the
+    component's interface DOFs (u = u₀ + θ × (p − p₀)). Returns, per mode, its frequency [Hz], the rigid
+    coordinate with the largest share of its kinetic energy and that share; and M."""
+    from components.errors import InputError
+
+    loaded = sorted({ld.component for ld in model.spec.loads})
+    receiver = model.spec.receiver
+    if len(loaded) != 1 or loaded[0] == receiver:
+        raise InputError("mounted modes: need exactly one loaded component that is not the receiver")
+    src = loaded[0]
+    cpl = model.coupling
+    parts = model.parts(cpl)
+    f = model.f_hz
+    i_lo, i_ref = 0, int(np.argmin(np.abs(f - f_ref)))
+    place = model.placements[src]
+    ifaces = [i for i in model.components[src].interfaces if i.kind == "uci"]
+    if len(ifaces) != len(model.components[src].interfaces):
+        raise InputError(f"mounted modes: component {src!r} has a nodal interface")
+    pts = [place.position + place.R @ i.ref_point for i in ifaces]
+    dofs = np.concatenate([cpl.maps[src][i.slice] for i in ifaces])
+    G = np.zeros((len(dofs), 6))
+    for k, p in enumerate(pts):
+        r = p - pts[0]
+        G[6 * k:6 * k + 6, :] = np.eye(6)
+        G[6 * k:6 * k + 3, 3:] = -np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
+    D_src = parts[src][0]
+    local = {int(g): j for j, g in enumerate(cpl.maps[src])}
+    Ds = D_src[i_lo][np.ix_([local[int(g)] for g in dofs], [local[int(g)] for g in dofs])]
+    w = 2 * np.pi * f[i_lo]
+    M = -(G.T @ Ds @ G).real / w**2
+    held = set(int(g) for g in cpl.maps[receiver])
+    Kg = np.zeros((cpl.n, cpl.n), complex)
+    for n, (D, _) in parts.items():
+        if n in (src, receiver):
+            continue
+        m = cpl.maps[n]
+        Kg[np.ix_(m, m)] += D[i_ref]
+    free = [g for g in range(cpl.n) if g not in held]
+    a = [free.index(int(g)) for g in dofs]
+    b = [j for j in range(len(free)) if j not in a]
+    K = Kg[np.ix_(free, free)]
+    Kc = K[np.ix_(a, a)] - (K[np.ix_(a, b)] @ np.linalg.solve(K[np.ix_(b, b)], K[np.ix_(b, a)]) if b else 0)
+    Kr = (G.T @ Kc @ G).real
+    import scipy.linalg
+
+    lam, phi = scipy.linalg.eigh(0.5 * (Kr + Kr.T), 0.5 * (M + M.T))
+    rows = []
+    for k in range(6):
+        e = phi[:, k] * (M @ phi[:, k])
+        share = np.abs(e) / np.abs(e).sum()
+        j = int(np.argmax(share))
+        rows.append(dict(mode=k + 1, frequency_hz=float(np.sqrt(max(lam[k], 0.0)) / (2 * np.pi)),
+                         dominant=DOF_NAMES[j], energy_share=float(share[j])))
+    return rows, M
 
 
 def summary(f, labels, res, loads, paths=()) -> list[dict]:
@@ -283,11 +346,17 @@ def run_study(system: str, out: str, fmu_dir: str | None = None, scheduler: str 
         files = write_outputs(out, model, labels, main, nominal)
         if lpts:
             files += write_loss_sensitivity(out, model, llabels, {k: v[len(pts):] for k, v in res.items()})
+        modes = mounted_modes(model)[0]
+        write_csv(f"{out}/mounted_modes.csv", ["mode", "frequency_hz", "dominant_dof", "energy_share"],
+                  [list(r.values()) for r in modes])
+        files.append("mounted_modes.csv")
     finally:
         model.close()
     n = (len(pts) + len(lpts)) * len(model.f_hz) * len(model.spec.loads)
     lines = [f"wrote {out}/: {', '.join(files)}",
              f"{n} coupled solves in {t2 - t1:.1f} s (components {t1 - t0:.1f} s, outputs {time.perf_counter() - t2:.1f} s)",
+             "mounted modes (rigid arm on the bushings at 100 Hz, body held): "
+             + ", ".join(f"{r['frequency_hz']:.0f} Hz ({r['dominant']})" for r in modes),
              "max/min power over the angles of one rotation (median below / above 200 Hz; maximum; max above 200 Hz):"]
     for r in summary(model.f_hz, labels, main, [ld.name for ld in model.spec.loads]):
         lines.append(f"  excitation {r['excitation']} {r['angle_name']}: {r['median_ratio_below_200hz']:8.3g} / "
