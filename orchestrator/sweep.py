@@ -5,9 +5,10 @@ component parameters (``COMPONENT.rubber.G0``, ``COMPONENT.loss_scale`` …). Co
 once in the parent; their D(ω), T(ω) travel to the workers with the model, so a placement change is
 only a rotation and a batched solve, and a parameter change recomputes that one component.
 
-Chunks are written atomically to ``DIR/.sweep/<key>/chunk_NNNNN.npz`` where ``key`` hashes the
-system file, the frequencies and the points: an interrupted sweep run again with the same arguments
-recomputes only the chunks that are missing. ``scheduler`` = the address of an existing
+Chunks are written atomically to ``DIR/.sweep/<key>/chunk_NNNNN.npz`` where ``key`` hashes, by
+content, every component's D(ω) and T(ω), the placements, the frequencies, the points and the chunk size
+(:func:`_key`): an interrupted sweep run again with the same inputs recomputes only the chunks that are
+missing, and any changed input — a referenced file, an FMU, ``--chunk-size`` — starts a fresh key. ``scheduler`` = the address of an existing
 ``dask.distributed`` scheduler runs the chunks there; otherwise local processes.
 """
 from __future__ import annotations
@@ -87,10 +88,22 @@ def _dask_chunk(model, points):
     return evaluate_points(model, points)
 
 
-def _key(model, points) -> str:
-    with open(model.spec.path, "rb") as fh:
-        h = hashlib.sha256(fh.read())
-    h.update(np.asarray(model.f_hz).tobytes())
+def _key(model, points, chunk_size: int) -> str:
+    """The checkpoint key: a hash of everything a result depends on, by content — every component's D(ω)
+    and T(ω) as evaluated (so whatever file, FMU, table or parameter produced them), the placements, the
+    connections and receiver, the frequencies, the points and the chunking. A changed input, even one the
+    system file only refers to, gives a new key: stale chunks are never reused and chunkings never mix."""
+    h = hashlib.sha256()
+    h.update(np.asarray(model.f_hz, float).tobytes())
+    h.update(json.dumps([model.spec.receiver, [list(c) for c in model.spec.connections],
+                         [ld.name for ld in model.spec.loads], int(chunk_size)]).encode())
+    for name in sorted(model.components):
+        D, T = model._local[name]
+        pl = model.placements[name]
+        h.update(name.encode())
+        h.update(np.ascontiguousarray(D).tobytes())
+        h.update(np.ascontiguousarray(T).tobytes())
+        h.update(np.asarray(pl.position, float).tobytes() + np.asarray(pl.angles_deg, float).tobytes())
     h.update(json.dumps([[[c, p, float(v)] for (c, p), v in pt.items()] for pt in points]).encode())
     return h.hexdigest()[:16]
 
@@ -105,7 +118,7 @@ def run_points(model, points: list[dict], out: str, scheduler: str | None = None
     if not points:
         raise InputError("sweep: no points to evaluate")
     model.evaluate()  # fail fast (singular system, bad data) before any worker starts
-    folder = os.path.join(out, ".sweep", _key(model, points))
+    folder = os.path.join(out, ".sweep", _key(model, points, chunk_size))
     os.makedirs(folder, exist_ok=True)
     chunks = [points[i:i + chunk_size] for i in range(0, len(points), chunk_size)]
     path_of = [os.path.join(folder, f"chunk_{k:05d}.npz") for k in range(len(chunks))]

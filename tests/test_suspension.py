@@ -318,6 +318,29 @@ def test_sweep_local_dask_and_resume(model, tmp_path):
     assert model.components["bushing1"].tunable_parameters()["rubber.G0"] == 0.5e6
 
 
+def test_sweep_checkpoints_follow_every_input(model, tmp_path):
+    """The checkpoint key covers the components' data by content and the chunking: a changed referenced
+    input (here the body's D through its loss scale, as a changed partner file would change it) or another
+    --chunk-size never reuses old chunks; the results equal a fresh run's."""
+    from orchestrator.sweep import run_points
+
+    pts = [{("bushing2", "angle_z"): a} for a in (0.0, 20.0, 40.0)]
+    out = str(tmp_path / "s")
+    first = run_points(model, pts, out, chunk_size=1, workers=1, progress=False)
+    other_chunks = run_points(model, pts, out, chunk_size=2, workers=1, progress=False)
+    assert np.array_equal(other_chunks["power_total"], first["power_total"])
+    assert len(list((tmp_path / "s" / ".sweep").iterdir())) == 2
+    try:
+        model.set_parameters("car", {"loss_scale": 2.0})
+        changed = run_points(model, pts, out, chunk_size=1, workers=1, progress=False)
+        fresh = run_points(model, pts, str(tmp_path / "fresh"), chunk_size=1, workers=1, progress=False)
+    finally:
+        model.set_parameters("car", {"loss_scale": 1.0})
+    assert np.array_equal(changed["power_total"], fresh["power_total"])
+    assert _rel(changed["power_total"], first["power_total"]) > 1e-2
+    assert len(list((tmp_path / "s" / ".sweep").iterdir())) == 3
+
+
 @pytest.mark.parametrize("edit, match", [
     (lambda s: s.replace('["arm.eye2", "bushing2.outer"]', '["arm.eye3", "bushing2.outer"]'), "no interface 'eye3'"),
     (lambda s: s.replace('["arm.eye2", "bushing2.outer"]', '["arm.eye1", "bushing2.outer"]'), "connected twice"),
