@@ -66,20 +66,30 @@ def strain_energy_of_rigid_motion(K, psi: np.ndarray, M=None, tol: float = 1e-9)
     return CheckResult("rigid strain energy", bool(val <= tol), val, tol, "a rigid motion stores strain energy")
 
 
+def asymmetry_per_line(D: np.ndarray) -> np.ndarray:
+    """‖D − Dᵀ‖ / ‖D‖ (Frobenius) of each (…, n, n) matrix: 0 for a reciprocal component."""
+    D = np.asarray(D).reshape((-1,) + np.shape(D)[-2:])
+    num = np.linalg.norm(D - np.swapaxes(D, -1, -2), axis=(-2, -1))
+    return num / np.maximum(np.linalg.norm(D, axis=(-2, -1)), 1e-300)
+
+
+def activity_per_line(D: np.ndarray) -> np.ndarray:
+    """−min eig(Im D) / max(|eig Re D|, |eig Im D|) of each (…, n, n) matrix, ≤ 0 for a passive component
+    (Im D ⪰ 0 with e^{+iωt}, ω > 0)."""
+    D = np.asarray(D).reshape((-1,) + np.shape(D)[-2:])
+    ev = np.linalg.eigvalsh(0.5 * (D.imag + np.swapaxes(D.imag, -1, -2)))
+    er = np.linalg.eigvalsh(0.5 * (D.real + np.swapaxes(D.real, -1, -2)))
+    scale = np.maximum(np.maximum(np.abs(er).max(axis=-1), np.abs(ev).max(axis=-1)), 1e-300)
+    return -ev.min(axis=-1) / scale
+
+
 def reciprocity(D: np.ndarray, tol: float = 1e-8) -> CheckResult:
     """max over frequencies of ‖D − Dᵀ‖ / ‖D‖."""
-    D = np.asarray(D).reshape((-1,) + np.shape(D)[-2:])
-    val = float(max(np.linalg.norm(d - d.T) / max(np.linalg.norm(d), 1e-300) for d in D))
+    val = float(asymmetry_per_line(D).max())
     return CheckResult("reciprocity", bool(val <= tol), val, tol, "D is not symmetric")
 
 
 def passivity(D: np.ndarray, tol: float = 1e-9) -> CheckResult:
-    """−min eig(Im D) / max |eig(Im D)| over frequencies (should be ≤ tol)."""
-    D = np.asarray(D).reshape((-1,) + np.shape(D)[-2:])
-    worst = 0.0
-    for d in D:
-        h = 0.5 * (d.imag + d.imag.T)
-        ev = np.linalg.eigvalsh(h)
-        scale = max(np.abs(np.linalg.eigvalsh(0.5 * (d.real + d.real.T))).max(), np.abs(ev).max(), 1e-300)
-        worst = max(worst, -ev.min() / scale)
+    """−min eig(Im D) / max |eig(Re D, Im D)| over frequencies (should be ≤ tol)."""
+    worst = max(0.0, float(activity_per_line(D).max()))
     return CheckResult("passivity", bool(worst <= tol), worst, tol, "Im D has a negative eigenvalue: the component is active")

@@ -22,7 +22,7 @@ def _serve(path: str, parameters: dict, conn) -> None:  # pragma: no cover  (run
     try:
         from fmus.loader import FMUComponent
 
-        comp = FMUComponent(path, checks="warn")
+        comp = FMUComponent(path, checks="off")  # the system checks every line of its D (model.System._check)
         if parameters:
             comp.set_parameters(parameters)
         conn.send(("ok", (comp.name, [(i.name, i.ref_point, i.axes) for i in comp.interfaces], comp.load_cases,

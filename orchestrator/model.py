@@ -112,6 +112,31 @@ class System:
             self._local[n] = (D, T)
 
     def _check(self, name, D, T):
+        """Every route into a component (built-in, FMU, file, table) gets the same checks of its data: finite
+        (an error), reciprocal (D = Dᵀ) and passive (Im D ⪰ 0 for ω > 0) to 1e-6 — a warning, or an error
+        when the system is ``strict`` (system file ``strict = true``, ``--strict``)."""
+        self._check_finite(name, D, T)
+        from components import checks
+
+        src = self.spec.components[name].source
+        pos = self.f_hz > 0
+        for what, values in (("not reciprocal (D ≠ Dᵀ)", checks.asymmetry_per_line(D)),
+                             ("active (Im D has a negative eigenvalue)", np.where(pos, checks.activity_per_line(D), 0.0))):
+            bad = values > 1e-6
+            if bad.any():
+                k = int(np.argmax(values))
+                msg = (f"component {name!r} ({src}): D(ω) is {what} at {int(bad.sum())} of {len(values)} lines, "
+                       f"worst {values[k]:.3g} at {self.f_hz[k]:g} Hz")
+                if self.spec.strict:
+                    raise InputError(msg)
+                import warnings
+
+                from components.errors import UCIWarning
+
+                warnings.warn(msg + "; results may be wrong (strict = true in the system file or --strict "
+                              "makes this an error)", UCIWarning, stacklevel=2)
+
+    def _check_finite(self, name, D, T):
         for label, X in (("D", D), ("T", T)):
             if not np.all(np.isfinite(X)):
                 k = int(np.flatnonzero(~np.isfinite(X.reshape(len(self.f_hz), -1)).all(axis=1))[0])
@@ -183,9 +208,10 @@ class System:
         self.close()
 
 
-def build_system(system: str, progress: bool = True, fmu_dir: str | None = None) -> System:
+def build_system(system: str, progress: bool = True, fmu_dir: str | None = None, strict: bool = False) -> System:
     """Load a system file (or a shipped system's name) and make its components (built-in kinds, FMUs,
-    files); ``fmu_dir``: run the built-in components through their FMUs (``uci build --system``)."""
+    files); ``fmu_dir``: run the built-in components through their FMUs (``uci build --system``);
+    ``strict``: non-reciprocal or active component data is an error (as ``strict = true`` in the file)."""
     import os
 
     from tqdm import tqdm
@@ -193,6 +219,7 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None)
     from .registry import make_component
 
     spec = load_system(system)
+    spec.strict = bool(spec.strict or strict)
     if fmu_dir is not None:
         if not os.path.isdir(fmu_dir):
             raise InputError(f"--fmus {fmu_dir}: no such folder (make it with uci build --system {system} --out DIR)")

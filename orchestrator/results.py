@@ -36,6 +36,7 @@ def write_results(out: str, model, res) -> list[str]:
             h.attrs["receiver"] = model.spec.receiver
             h.attrs["loads"] = np.array(res.loads, dtype="S")
             h.attrs["paths"] = np.array(names, dtype="S")
+            h.attrs["warnings"] = np.array(negative_power(res), dtype="S")
             h["frequency_hz"] = f
             h["interface_displacement"] = res.U  # (n_f, n_global, n_loads), global axes
             h["power_dof_w"] = res.power_dof  # (n_f, n_paths, 6, n_loads)
@@ -89,12 +90,28 @@ def write_results(out: str, model, res) -> list[str]:
     return written
 
 
-def run_system(system: str, out: str, fmu_dir: str | None = None, progress: bool = True) -> list[str]:
+def negative_power(res) -> list[str]:
+    """Warnings for a passive receiver that takes negative total power at some lines (it can only come from
+    an active or non-reciprocal component); per-DOF and per-path powers may be negative, the total may not."""
+    out = []
+    for li, load in enumerate(res.loads):
+        P = res.power_total[:, li]
+        tol = 1e-9 * np.abs(P).max() if P.size else 0.0
+        bad = P < -tol
+        if bad.any():
+            k = int(np.argmin(P))
+            out.append(f"warning: load {load}: the total power into {res.receiver} is negative at {int(bad.sum())} of "
+                       f"{P.size} lines (min {P[k]:.3g} W at {res.f_hz[k]:g} Hz): an active or non-reciprocal component")
+    return out
+
+
+def run_system(system: str, out: str, fmu_dir: str | None = None, progress: bool = True,
+               strict: bool = False) -> list[str]:
     """``uci run``: evaluate a system (file or shipped name) and write its result files; returns the
     report lines."""
     from .model import build_system
 
-    model = build_system(system, progress=progress, fmu_dir=fmu_dir)
+    model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict)
     try:
         prepare_output_folder(out)
         res = model.evaluate()
@@ -108,4 +125,4 @@ def run_system(system: str, out: str, fmu_dir: str | None = None, progress: bool
         share = [np.trapezoid(res.power_path[:, pi, li], f) / tot for pi in range(len(res.paths))]
         lines.append(f"load {load}: ∫P df = {tot:.4g} W·Hz over {f[0]:g}–{f[-1]:g} Hz; share "
                      + ", ".join(f"{p} {s:.1%}" for p, s in zip(res.path_names, share)))
-    return lines
+    return lines + negative_power(res)

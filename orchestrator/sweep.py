@@ -220,14 +220,14 @@ def write_outputs(out, model, varies, points, res) -> list[str]:
 
 
 def run_sweep(system: str, vary: list[str], out: str, fmu_dir: str | None = None, scheduler: str | None = None,
-              workers: int | None = None, chunk_size: int = 8, progress: bool = True) -> list[str]:
+              workers: int | None = None, chunk_size: int = 8, progress: bool = True, strict: bool = False) -> list[str]:
     """``uci sweep``: the full-factorial grid of the ``vary`` ranges (``COMPONENT.PARAM=START:STOP:STEP``),
     checkpointed in ``out``; returns the report lines."""
     from .io import prepare_output_folder
     from .model import build_system
 
     varies = [parse_vary(v) for v in vary]
-    model = build_system(system, progress=progress, fmu_dir=fmu_dir)
+    model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict)
     try:
         for comp, param, values in varies:  # validate names and values before any work
             model.set_parameter(comp, param, float(values[0]))

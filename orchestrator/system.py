@@ -81,6 +81,7 @@ class SystemSpec:
     connections: list[tuple[str, str]]
     loads: list[LoadSpec]
     receiver: str
+    strict: bool = False  # non-reciprocal / active component data: an error instead of a warning
 
 
 def _vec3(value, where) -> np.ndarray:
@@ -120,7 +121,7 @@ def load_system(system: str) -> SystemSpec:
     except OSError as exc:
         raise InputError(f"{where}: {exc.strerror}") from None
     base = os.path.dirname(os.path.abspath(path))
-    known = {"name", "description", "frequencies", "components", "connections", "loads", "receiver"}
+    known = {"name", "description", "frequencies", "components", "connections", "loads", "receiver", "strict"}
     extra = set(raw) - known
     if extra:
         raise InputError(f"{where}: unknown top-level key(s) {sorted(extra)} (known: {sorted(known)})")
@@ -217,7 +218,11 @@ def load_system(system: str) -> SystemSpec:
     receiver = raw.get("receiver")
     if receiver not in comps:
         raise InputError(f"{where}: receiver {receiver!r} must name a component (the one the power flows into)")
-    return SystemSpec(str(raw.get("name", os.path.basename(path)[:-5])), path, freqs, comps, conns, loads, receiver)
+    strict = raw.get("strict", False)
+    if not isinstance(strict, bool):
+        raise InputError(f"{where}: strict = {strict!r}: expected true or false")
+    return SystemSpec(str(raw.get("name", os.path.basename(path)[:-5])), path, freqs, comps, conns, loads, receiver,
+                      strict)
 
 
 def _from_ssp(path) -> SystemSpec:

@@ -422,6 +422,45 @@ def test_partner_routes_for_the_car_body(system_file, model, nominal, tmp_path):
     assert np.abs(tot).max() < 1e-9 * np.abs(F["car"]).max()
 
 
+@pytest.mark.parametrize("flaw", ["active", "non-reciprocal"])
+def test_flawed_partner_data_is_flagged_on_every_route(system_file, model, tmp_path, flaw):
+    """A partner file whose D is active (Im D ≺ 0) or not symmetric gets the same check as an FMU's: a warning
+    naming the component, the line count and the worst frequency (and, where the total power into the body
+    turns negative, a warning in the report and in results.h5); an error with --strict, nothing written."""
+    import h5py
+
+    from components.formats.tables import write_hdf5
+
+    car = model.components["car"]
+    write_hdf5(car, model.f_hz, tmp_path / "car.h5")
+    with h5py.File(tmp_path / "car.h5", "r+") as h:
+        D = h["D"][()]
+        if flaw == "active":
+            D = D.real - 1j * D.imag
+        else:
+            A = np.zeros_like(D)
+            A[:, 0, 1], A[:, 1, 0] = 0.2 * D[:, 0, 0], -0.2 * D[:, 0, 0]
+            D = D + A
+        h["D"][...] = D
+    text = system_file.read_text().replace('model = "car_body"\nparameters = { mesh_size = [0.05, 0.025, 0.025] }',
+                                           'file = "car.h5"')
+    p = tmp_path / "sys.toml"
+    p.write_text(text)
+    run = [sys.executable, "-m", "orchestrator.cli", "run", str(p), "--no-progress", "--out"]
+    proc = subprocess.run(run + [str(tmp_path / "warn")], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    word = "active" if flaw == "active" else "not reciprocal"
+    assert proc.stderr.startswith("uci: warning: component 'car' (file ") and "Traceback" not in proc.stderr
+    assert f"car.h5): D(ω) is {word}" in proc.stderr and " lines, worst " in proc.stderr and " Hz; " in proc.stderr
+    if flaw == "active":
+        assert "total power into car is negative" in proc.stdout
+        with h5py.File(tmp_path / "warn" / "results.h5") as h:
+            assert any(b"negative" in w for w in h.attrs["warnings"])
+    proc = subprocess.run(run + [str(tmp_path / "strict"), "--strict"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 2 and word in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "strict" / "power.csv").exists()
+
+
 def test_brake_source_drives_the_suspension(system_file, nominal, tmp_path):
     """A load scaled by a brake operating point (Eq 3.2 pressure, Eq 2.2 speed) and shaped by a load
     spectrum: powers scale with the amplitude factor squared, line by line."""

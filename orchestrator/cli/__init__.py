@@ -6,7 +6,7 @@ import argparse
 import sys
 import warnings
 
-from components.errors import UCIError
+from components.errors import UCIError, UCIWarning
 
 from . import brake, build, bushing, cms, export_ssp, main_job, orientation, rims, run, sweep
 
@@ -21,11 +21,23 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """A UCIWarning (suspicious input or result) is one line for the user; others keep Python's format."""
+    if issubclass(category, UCIWarning):
+        print(f"uci: warning: {message}", file=sys.stderr if file is None else file)
+    else:
+        _default_show(message, category, filename, lineno, file, line)
+
+
+_default_show = warnings.showwarning
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
+            warnings.showwarning = _show_warning
             for line in args.func(args):
                 print(line)
         return 0

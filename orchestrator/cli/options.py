@@ -18,6 +18,11 @@ def sweep(p, chunk: int) -> None:
     progress(p)
 
 
+def strict(p) -> None:
+    p.add_argument("--strict", action="store_true",
+                   help="non-reciprocal or active component data is an error, not a warning (as strict = true in the system file)")
+
+
 def float_list(text: str) -> list[float]:
     """``1,2.5,3`` → [1.0, 2.5, 3.0] (an argparse type: a bad list is a usage error naming the option)."""
     import argparse

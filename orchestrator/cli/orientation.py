@@ -12,5 +12,6 @@ def add_parser(sub) -> None:
                         "loss_sensitivity.csv/.png")
     options.fmus(o)
     options.sweep(o, chunk=20)
+    options.strict(o)
     o.set_defaults(func=lambda a: run_study(a.system, a.out, a.fmus, a.scheduler, a.workers, a.chunk_size,
-                                            not a.no_progress, a.loss_factors))
+                                            not a.no_progress, a.loss_factors, a.strict))

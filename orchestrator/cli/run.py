@@ -8,5 +8,6 @@ def add_parser(sub) -> None:
     r.add_argument("system", help="system file (TOML), an SSP archive from uci export-ssp, or a shipped system name")
     r.add_argument("--out", required=True, help="output folder")
     options.fmus(r)
+    options.strict(r)
     options.progress(r)
-    r.set_defaults(func=lambda a: run_system(a.system, a.out, a.fmus, not a.no_progress))
+    r.set_defaults(func=lambda a: run_system(a.system, a.out, a.fmus, not a.no_progress, a.strict))

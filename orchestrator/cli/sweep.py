@@ -11,5 +11,6 @@ def add_parser(sub) -> None:
     w.add_argument("--out", required=True, help="output folder")
     options.fmus(w)
     options.sweep(w, chunk=8)
+    options.strict(w)
     w.set_defaults(func=lambda a: run_sweep(a.system, a.vary, a.out, a.fmus, a.scheduler, a.workers, a.chunk_size,
-                                            not a.no_progress))
+                                            not a.no_progress, a.strict))

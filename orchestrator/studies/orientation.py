@@ -317,7 +317,7 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
 
 def run_study(system: str, out: str, fmu_dir: str | None = None, scheduler: str | None = None,
               workers: int | None = None, chunk_size: int = 20, progress: bool = True,
-              loss_factors=None) -> list[str]:
+              loss_factors=None, strict: bool = False) -> list[str]:
     """``uci orientation-study``: the four rotation families on ``system`` (default the shipped
     suspension), checkpointed in ``out``; with ``loss_factors`` the same once per car-body loss factor
     (loss_sensitivity.csv/.png); returns the report lines."""
@@ -332,7 +332,7 @@ def run_study(system: str, out: str, fmu_dir: str | None = None, scheduler: str 
         if not (np.isfinite(eta) and eta >= 0):
             raise InputError(f"--loss-factors: {eta!r} is not a loss factor ≥ 0")
     t0 = time.perf_counter()
-    model = build_system(system, progress=progress, fmu_dir=fmu_dir)
+    model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict)
     try:
         prepare_output_folder(out)
         t1 = time.perf_counter()
