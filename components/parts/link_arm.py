@@ -85,7 +85,7 @@ class LinkArmDesign:
         o = self.bore + self.eye_wall
         if self.member_wall is not None and not 2 * self.member_wall < min(self.member_width, self.member_height):
             raise InputError(f"{where}: member_wall {self.member_wall} m leaves no hollow in a "
-                             f"{self.member_width} × {self.member_height} m member (use member_wall = none for solid)")
+                             f"{self.member_width} × {self.member_height} m member (solid bars: design \"solid_bar\")")
         if not self.member_height / 2 <= min(o, self.eye_length / 2):
             raise InputError(f"{where}: a member {self.member_height} m high does not fit on an eye of outer "
                              f"half-width {o} m and length {self.eye_length} m")
