@@ -184,6 +184,11 @@ class FMUComponent:
     def n_dofs(self) -> int:
         return 6 * len(self.interfaces)
 
+    @property
+    def valid_range_hz(self) -> tuple[float, float]:
+        """The frequency range [Hz] the FMU declares its D valid in (frequency_min/max; else all)."""
+        return float(self.valid_hz[0]), float(self.valid_hz[1])
+
     def reference_stiffness(self) -> np.ndarray:
         return np.zeros(self.n_dofs)  # an FMU tells D only
 

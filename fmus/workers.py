@@ -26,7 +26,7 @@ def _serve(path: str, parameters: dict, conn) -> None:  # pragma: no cover  (run
         if parameters:
             comp.set_parameters(parameters)
         conn.send(("ok", (comp.name, [(i.name, i.ref_point, i.axes) for i in comp.interfaces], comp.load_cases,
-                          comp.tunable_parameters())))
+                          comp.tunable_parameters(), comp.valid_range_hz)))
     except Exception as exc:  # noqa: BLE001
         conn.send(("error", str(exc)))
         conn.close()
@@ -60,7 +60,7 @@ class RemoteFMU:
         if not os.path.isfile(self.path):
             raise InputError(f"{self.path}: FMU not found")
         self._start(dict(parameters or {}))
-        fmu_name, interfaces, self.load_cases, self._tunable = self._reply()
+        fmu_name, interfaces, self.load_cases, self._tunable, self.valid_range_hz = self._reply()
         self.name = name or fmu_name
         self.interfaces = [Interface(n, r, a, "uci", 6 * k, 6) for k, (n, r, a) in enumerate(interfaces)]
 

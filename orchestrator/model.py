@@ -76,6 +76,7 @@ class System:
             if ld.case not in comp.load_cases:
                 raise InputError(f"{spec.path}: load {ld.name!r}: component {ld.component!r} has no load case "
                                  f"{ld.case!r} (it has {sorted(comp.load_cases) or 'none'})")
+        self._check_validity()
         self.coupling = self._coupling()
         self._local: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self.refresh()
@@ -110,6 +111,28 @@ class System:
                     T[:, :, li] = got[key][1] * ld.factor(f)[:, None]
             self._check(n, D, T)
             self._local[n] = (D, T)
+
+    def _check_validity(self) -> None:
+        """Frequencies outside a component's declared validity (a reduction's kept modes reach 1.5 × its
+        limit, a reduced bushing's validated range, an FMU's frequency_min/max): a warning naming the
+        component and both ranges, or an error when the system is ``strict``."""
+        f0, f1 = float(self.f_hz.min()), float(self.f_hz.max())
+        for name, comp in self.components.items():
+            vr = getattr(comp, "valid_range_hz", None)
+            if vr is None:
+                continue
+            lo, hi = float(vr[0]), float(vr[1])
+            if f1 > hi * (1 + 1e-9) or f0 < lo * (1 - 1e-9) - 1e-12:
+                msg = (f"component {name!r} ({self.spec.components[name].source}) is declared valid over "
+                       f"{lo:g}–{hi:g} Hz; the system asks for {f0:g}–{f1:g} Hz")
+                if self.spec.strict:
+                    raise InputError(msg)
+                import warnings
+
+                from components.errors import UCIWarning
+
+                warnings.warn(msg + ": results outside that range are not trustworthy (re-reduce the component "
+                              "with a higher freq_limit)", UCIWarning, stacklevel=2)
 
     def _check(self, name, D, T):
         """Every route into a component (built-in, FMU, file, table) gets the same checks of its data: finite

@@ -461,6 +461,21 @@ def test_flawed_partner_data_is_flagged_on_every_route(system_file, model, tmp_p
     assert not (tmp_path / "strict" / "power.csv").exists()
 
 
+def test_frequencies_beyond_a_reduction_are_flagged(tmp_path):
+    """The coarse body keeps its fixed-interface modes below 2 kHz, so it is declared valid to 2000/1.5 Hz: a
+    system asking for 1.5 kHz is warned (naming the component and both ranges), and refused when strict."""
+    from components.errors import UCIWarning
+    from orchestrator.model import build_system
+
+    p = tmp_path / "wide.toml"
+    p.write_text(COARSE.format(start=1.0).replace("stop = 500.0\nstep = 7.0", "stop = 1501.0\nstep = 500.0"))
+    with pytest.warns(UCIWarning, match=r"component 'car' \(built-in 'car_body'\) is declared valid over 0–1333.33 Hz; "
+                                        r"the system asks for 1–1501 Hz"):
+        build_system(str(p), progress=False).close()
+    with pytest.raises(InputError, match="declared valid over"):
+        build_system(str(p), progress=False, strict=True)
+
+
 def test_brake_source_drives_the_suspension(system_file, nominal, tmp_path):
     """A load scaled by a brake operating point (Eq 3.2 pressure, Eq 2.2 speed) and shaped by a load
     spectrum: powers scale with the amplitude factor squared, line by line."""
