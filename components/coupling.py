@@ -287,7 +287,8 @@ class Coupling:
             U = np.linalg.solve(Dg, rhs)
         except np.linalg.LinAlgError:
             raise ModelError(f"{self.where}the global dynamic stiffness is singular at some frequency in "
-                             f"{f_hz.min():g}–{f_hz.max():g} Hz: the coupled structure is not grounded") from None
+                             f"{f_hz.min():g}–{f_hz.max():g} Hz: an undamped resonance of the coupled structure "
+                             "(give a component damping), or a free structure or mechanism at 0 Hz") from None
         if not np.all(np.isfinite(U)):
             k = int(np.flatnonzero(~np.isfinite(U).all(axis=(1, 2)))[0])
             raise ModelError(f"{self.where}the global solution is not finite at {f_hz[k]:g} Hz (singular system)")

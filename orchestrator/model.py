@@ -80,6 +80,20 @@ class System:
         self.coupling = self._coupling()
         self._local: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self.refresh()
+        self._check_damping()
+
+    def _check_damping(self) -> None:
+        """A system in which no component dissipates takes no power into its receiver, and a line on one of
+        its resonances is singular: a warning (the result is exact, but rarely what was meant)."""
+        pos = self.f_hz > 0
+        if pos.any() and all(not np.any(D[pos].imag) for D, _ in self._local.values()):
+            import warnings
+
+            from components.errors import UCIWarning
+
+            warnings.warn(f"{self.spec.path}: no component has damping (Im D = 0 at every line): the power into "
+                          f"{self.spec.receiver!r} is zero and a line on a resonance is singular; give a loss factor",
+                          UCIWarning, stacklevel=2)
 
     def _coupling(self) -> Coupling:
         return Coupling(self.components, self.spec.connections, self.placements, where=self.spec.path)

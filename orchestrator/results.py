@@ -121,8 +121,14 @@ def run_system(system: str, out: str, fmu_dir: str | None = None, progress: bool
     lines = [f"wrote {out}/: {', '.join(files)}"]
     f = res.f_hz
     for li, load in enumerate(res.loads):
-        tot = np.trapezoid(res.power_total[:, li], f)
-        share = [np.trapezoid(res.power_path[:, pi, li], f) / tot for pi in range(len(res.paths))]
-        lines.append(f"load {load}: ∫P df = {tot:.4g} W·Hz over {f[0]:g}–{f[-1]:g} Hz; share "
-                     + ", ".join(f"{p} {s:.1%}" for p, s in zip(res.path_names, share)))
+        if len(f) > 1:
+            tot = np.trapezoid(res.power_total[:, li], f)
+            parts = [np.trapezoid(res.power_path[:, pi, li], f) for pi in range(len(res.paths))]
+            head = f"load {load}: ∫P df = {tot:.4g} W·Hz over {f[0]:g}–{f[-1]:g} Hz"
+        else:
+            tot, parts = float(res.power_total[0, li]), [float(v) for v in res.power_path[0, :, li]]
+            head = f"load {load}: P = {tot:.4g} W at {f[0]:g} Hz"
+        share = (", ".join(f"{p} {v / tot:.1%}" for p, v in zip(res.path_names, parts)) if tot != 0 else
+                 "no power into the receiver (no shares)")
+        lines.append(f"{head}; share {share}" if tot != 0 else f"{head}; {share}")
     return lines + negative_power(res)

@@ -476,6 +476,31 @@ def test_frequencies_beyond_a_reduction_are_flagged(tmp_path):
         build_system(str(p), progress=False, strict=True)
 
 
+def test_undamped_system_and_single_line_reports(model, tmp_path):
+    """A system without any damping is flagged (its power is zero, its resonances singular); a one-line run
+    reports P at that line, not a zero integral with nan shares."""
+    from components.errors import UCIWarning
+    from orchestrator.results import run_system
+
+    saved = dict(model._local)
+    try:
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", UCIWarning)
+            model._check_damping()  # damped: silent
+        model._local = {n: (D.real.astype(complex), T) for n, (D, T) in saved.items()}
+        with pytest.warns(UCIWarning, match="no component has damping"):
+            model._check_damping()
+    finally:
+        model._local = saved
+    q = tmp_path / "one.toml"
+    q.write_text(COARSE.format(start=120.0).replace("stop = 500.0", "stop = 120.0"))
+    lines = run_system(str(q), str(tmp_path / "one"), progress=False)
+    assert any(ln.startswith("load x: P = ") and " W at 120 Hz; share bushing1 " in ln for ln in lines), lines
+    assert not any("nan" in ln for ln in lines)
+
+
 def test_brake_source_drives_the_suspension(system_file, nominal, tmp_path):
     """A load scaled by a brake operating point (Eq 3.2 pressure, Eq 2.2 speed) and shaped by a load
     spectrum: powers scale with the amplitude factor squared, line by line."""
