@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -84,6 +85,18 @@ class SystemSpec:
     strict: bool = False  # non-reciprocal / active component data: an error instead of a warning
 
 
+NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}")
+NAME_RULE = "a letter, then up to 63 letters, digits, '_' or '-'"
+
+
+def check_name(name, what: str, where: str) -> str:
+    """Names of components and loads become file names (``COMPONENT.fmu``, ``power_LOAD.csv``): they must be
+    :data:`NAME_RULE`, so no output can leave ``--out`` and every name is a valid file name on every OS."""
+    if not isinstance(name, str) or not NAME_RE.fullmatch(name):
+        raise InputError(f"{where}: {what} name {name!r} is not allowed: use {NAME_RULE}")
+    return name
+
+
 def _vec3(value, where) -> np.ndarray:
     try:
         v = np.asarray(value, float)
@@ -139,6 +152,7 @@ def load_system(system: str) -> SystemSpec:
     if not isinstance(table, dict) or not table:
         raise InputError(f"{where}: no [components.NAME] tables")
     for name, c in table.items():
+        check_name(name, "component", where)
         w = f"{where}: component {name!r}"
         if not isinstance(c, dict):
             raise InputError(f"{w}: must be a table")
@@ -182,6 +196,7 @@ def load_system(system: str) -> SystemSpec:
     for k, ld in enumerate(raw.get("loads", [])):
         if not (isinstance(ld, dict) and {"name", "component", "case"} <= set(ld)):
             raise InputError(f"{where}: load {k + 1} needs name, component and case")
+        check_name(ld["name"], "load", where)
         extra = set(ld) - {"name", "component", "case", "scale", "brake", "spectrum"}
         if extra:
             raise InputError(f"{where}: load {ld['name']!r}: unknown key(s) {sorted(extra)}")
@@ -237,10 +252,12 @@ def _from_ssp(path) -> SystemSpec:
     freqs = frequency_grid(*s["frequencies"], f"{path}: frequencies")
     comps = {}
     for name, (fmu, params) in s["components"].items():
+        check_name(name, "component", path)
         pos, ang = s["placements"].get(name, ([0.0] * 3, [0.0] * 3))
         comps[name] = ComponentSpec(name, fmu=fmu, parameters=params,
                                     placement=Placement(np.asarray(pos, float), np.asarray(ang, float)))
-    loads = [LoadSpec(n, c, case, scale, spectrum) for n, c, case, scale, spectrum in s["loads"]]
+    loads = [LoadSpec(check_name(n, "load", path), c, case, scale, spectrum)
+             for n, c, case, scale, spectrum in s["loads"]]
     for ld in loads:
         if ld.component not in comps:
             raise InputError(f"{path}: load {ld.name!r}: unknown component {ld.component!r}")

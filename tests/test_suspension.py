@@ -353,6 +353,8 @@ def test_sweep_checkpoints_follow_every_input(model, tmp_path):
     (lambda s: s.replace("[[loads]]", "[[loadz]]", 1), "unknown top-level"),
     (lambda s: s.replace('case = "y"', 'case = "z"'), "no load case 'z'"),
     (lambda s: s.replace("step = 7.0", "step = 7.0\n[frequencies.extra"), "not valid TOML"),
+    (lambda s: s.replace("[components.car]", '[components."../car"]'), "component name '../car' is not allowed"),
+    (lambda s: s.replace('name = "y"', 'name = "q/../../x"'), "load name 'q/../../x' is not allowed"),
 ])
 def test_bad_system_files(tmp_path, edit, match):
     text = edit(COARSE.format(start=1.0))
