@@ -30,7 +30,7 @@ def _serve(path: str, parameters: dict, conn) -> None:  # pragma: no cover  (run
     except Exception as exc:  # noqa: BLE001
         conn.send(("error", str(exc)))
         conn.close()
-        os._exit(0)
+        _exit()
     while True:
         try:
             op, arg = conn.recv()
@@ -49,7 +49,16 @@ def _serve(path: str, parameters: dict, conn) -> None:  # pragma: no cover  (run
         except Exception as exc:  # noqa: BLE001
             conn.send(("error", str(exc)))
     conn.close()
-    os._exit(0)  # no interpreter teardown with a pythonfmu FMU loaded
+    _exit()
+
+
+def _exit() -> None:  # pragma: no cover  (runs in the worker)
+    """Leave the worker without interpreter teardown (a loaded pythonfmu FMU crashes it), but first remove
+    the FMU's extraction folder, which atexit would otherwise have removed."""
+    from fmus.loader import _cleanup
+
+    _cleanup()
+    os._exit(0)
 
 
 class RemoteFMU:

@@ -95,3 +95,20 @@ def test_box_union_mesh_regions_and_overlap():
     assert len(md.mesh.subdomains["a"]) == 64 and len(md.mesh.subdomains["b"]) == 32
     with pytest.raises(InputError, match="overlaps"):
         box_union_mesh([("a", (0, 0, 0), (1, 1, 1)), ("b", (0.5, 0, 0), (2, 1, 1))], 0.25)
+
+
+def test_atomic_files_respect_the_umask(tmp_path):
+    """Result files get the mode plain open() would give (0666 & ~umask), not mkstemp's 0600."""
+    import os
+
+    from components.formats.atomic import atomic_path
+
+    old = os.umask(0o022)
+    try:
+        with atomic_path(tmp_path / "a.csv") as tmp:
+            with open(tmp, "w") as fh:
+                fh.write("x\n")
+    finally:
+        os.umask(old)
+    assert (os.stat(tmp_path / "a.csv").st_mode & 0o777) == 0o644
+    assert os.listdir(tmp_path) == ["a.csv"]

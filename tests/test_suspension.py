@@ -260,6 +260,10 @@ def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind):
     assert proc.returncode == 0, proc.stderr
     assert sorted(os.listdir(fmus)) == ["arm.fmu", "bushing1.fmu", "bushing2.fmu", "car.fmu"]
     tol = 0.0 if kind == "pythonfmu" else 1e-9
+    import glob
+    import tempfile
+
+    unpacked = set(glob.glob(os.path.join(tempfile.gettempdir(), "uci_fmu_*")))
     m2 = build_system(str(system_file), progress=False, fmu_dir=str(fmus))
     try:
         assert all(type(c).__name__ == "RemoteFMU" for c in m2.components.values())
@@ -271,6 +275,8 @@ def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind):
     finally:
         model.set_parameter("bushing1", "rubber.G0", 0.5e6)
         m2.close()
+    # the workers remove the FMUs they unpacked
+    assert set(glob.glob(os.path.join(tempfile.gettempdir(), "uci_fmu_*"))) <= unpacked
 
 
 def test_run_cli_outputs(system_file, tmp_path):
