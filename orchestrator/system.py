@@ -97,6 +97,24 @@ def check_name(name, what: str, where: str) -> str:
     return name
 
 
+def _check_pin(expected, path, where) -> None:
+    """``sha256 = "…"``: the FMU or file must have exactly this SHA-256 (an FMU's code runs when it is loaded:
+    pinning it makes a system file refuse a swapped or tampered file)."""
+    import hashlib
+
+    if path is None:
+        raise InputError(f"{where}: sha256 pins an fmu or file; a built-in model has none")
+    if not (isinstance(expected, str) and re.fullmatch(r"[0-9a-fA-F]{64}", expected)):
+        raise InputError(f"{where}: sha256 = {expected!r}: expected 64 hexadecimal digits")
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    if h.hexdigest() != expected.lower():
+        raise InputError(f"{where}: {path} has SHA-256 {h.hexdigest()}, not the pinned {expected.lower()}: "
+                         "refusing a file that is not the one the system file names")
+
+
 def _vec3(value, where) -> np.ndarray:
     try:
         v = np.asarray(value, float)
@@ -156,7 +174,7 @@ def load_system(system: str) -> SystemSpec:
         w = f"{where}: component {name!r}"
         if not isinstance(c, dict):
             raise InputError(f"{w}: must be a table")
-        extra = set(c) - {"model", "fmu", "file", "parameters", "placement"}
+        extra = set(c) - {"model", "fmu", "file", "parameters", "placement", "sha256"}
         if extra:
             raise InputError(f"{w}: unknown key(s) {sorted(extra)}")
         given = [k for k in ("model", "fmu", "file") if k in c]
@@ -171,6 +189,8 @@ def load_system(system: str) -> SystemSpec:
         for p in (spec.fmu, spec.file):
             if p is not None and not os.path.isfile(p):
                 raise InputError(f"{w}: {p} not found")
+        if "sha256" in c:
+            _check_pin(c["sha256"], spec.fmu or spec.file, w)
         pl = c.get("placement", {})
         if not isinstance(pl, dict) or set(pl) - {"position", "angles_deg"}:
             raise InputError(f"{w}: placement must be {{position = [x, y, z], angles_deg = [ax, ay, az]}}")

@@ -509,6 +509,28 @@ def test_undamped_system_and_single_line_reports(model, tmp_path):
     assert not any("nan" in ln for ln in lines)
 
 
+def test_sha256_pins_a_partner_file(system_file, model, tmp_path):
+    """``sha256 = "…"`` on an fmu/file component: the right digest loads, another is refused by name."""
+    import hashlib
+
+    from components.formats.tables import write_hdf5
+    from orchestrator.system import load_system
+
+    write_hdf5(model.components["car"], model.f_hz, tmp_path / "car.h5")
+    digest = hashlib.sha256((tmp_path / "car.h5").read_bytes()).hexdigest()
+    base = system_file.read_text().replace('model = "car_body"\nparameters = { mesh_size = [0.05, 0.025, 0.025] }',
+                                           'file = "car.h5"\nsha256 = "{}"')
+    p = tmp_path / "pinned.toml"
+    p.write_text(base.replace("{}", digest))
+    assert load_system(str(p)).components["car"].file.endswith("car.h5")
+    p.write_text(base.replace("{}", "0" * 64))
+    with pytest.raises(InputError, match=f"component 'car': .*car.h5 has SHA-256 {digest}, not the pinned 0000"):
+        load_system(str(p))
+    p.write_text(base.replace("{}", "abc"))
+    with pytest.raises(InputError, match="64 hexadecimal digits"):
+        load_system(str(p))
+
+
 def test_brake_source_drives_the_suspension(system_file, nominal, tmp_path):
     """A load scaled by a brake operating point (Eq 3.2 pressure, Eq 2.2 speed) and shaped by a load
     spectrum: powers scale with the amplitude factor squared, line by line."""
