@@ -386,3 +386,22 @@ def test_bushing_fmu_with_tunable_rubber(tmp_path):
     assert "rubber.alpha" in res["errors"][0] and "α" in res["errors"][0]
     assert "loss_scale" in res["errors"][1]
     assert "not a tunable parameter" in res["errors"][2]
+
+
+def test_degenerate_wall_is_refused_before_meshing(tmp_path):
+    """A 0.1 µm rubber wall would need ~4e7 section elements (it once exhausted 24 GB): refused at once,
+    naming the wall, the element count and the limit; nothing written."""
+    import subprocess
+    import sys
+
+    from components.errors import InputError
+    from components.parts.bushing import Bushing
+
+    with pytest.raises(InputError, match=r"a 1e-07 m rubber wall .* needs 4.32e\+07 section elements"):
+        Bushing(0.012, 0.0120001, 0.06)
+    out = tmp_path / "b"
+    proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "bushing", "--inner-radius", "0.012",
+                           "--outer-radius", "0.0120001", "--length", "0.06", "--fmax", "20", "--out", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "section elements" in proc.stderr and "Traceback" not in proc.stderr
+    assert not out.exists() or not any(out.iterdir())

@@ -100,6 +100,9 @@ class Profile:
         return L / 2 - top, -L / 2 + bot
 
 
+MAX_ELEMENTS = 200_000  # section triangles (the default bushing has 432); ~2.4 M unknowns per harmonic
+
+
 def section_mesh(a: float, b: float, L: float, profile: Profile | None = None, n_radial: int = 8,
                  n_axial: int | None = None) -> skfem.MeshTri:
     """Triangle mesh of the rubber section, graded (cosine spacing) towards the sleeves and the
@@ -162,7 +165,7 @@ class Bushing:
 
     def __init__(self, inner_radius: float, outer_radius: float, length: float, material: Rubber | None = None,
                  profile: Profile | None = None, name: str = "bushing", n_radial: int = 6,
-                 n_axial: int | None = None, mixed: bool = True):
+                 n_axial: int | None = None, mixed: bool = True, max_elements: int = MAX_ELEMENTS):
         a, b, L = (float(x) for x in (inner_radius, outer_radius, length))
         if not all(np.isfinite([a, b, L])):
             raise InputError(f"bushing {name!r}: radii and length must be finite numbers")
@@ -174,6 +177,13 @@ class Bushing:
             raise InputError(f"bushing {name!r}: length {L} m must be > 0")
         if int(n_radial) < 1:
             raise InputError(f"bushing {name!r}: n_radial must be ≥ 1")
+        n_ax = int(n_axial) if n_axial is not None else max(8, int(np.ceil(int(n_radial) * L / (b - a) / 2.0)) * 2)
+        n_el = 2 * int(n_radial) * n_ax
+        if n_el > max_elements:  # before meshing: a 0.1 µm wall once asked for 24 GB
+            raise InputError(f"bushing {name!r}: a {b - a:.3g} m rubber wall over a {L:g} m length with n_radial = "
+                             f"{int(n_radial)} needs {n_el:.3g} section elements (~{6 * n_el:.2g} unknowns per "
+                             f"harmonic), more than the limit {max_elements:.3g}; check the radii (a degenerate wall?) "
+                             "or raise Bushing(max_elements=...)")
         self.name = name
         self.inner_radius, self.outer_radius, self.length = a, b, L
         self.profile = profile
