@@ -149,6 +149,8 @@ def load_system(system: str) -> SystemSpec:
             raw = tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{where}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{where}: not valid TOML: not UTF-8 text (a binary file?)") from None
     except OSError as exc:
         raise InputError(f"{where}: {exc.strerror}") from None
     base = os.path.dirname(os.path.abspath(path))
@@ -157,6 +159,9 @@ def load_system(system: str) -> SystemSpec:
     if extra:
         raise InputError(f"{where}: unknown top-level key(s) {sorted(extra)} (known: {sorted(known)})")
     fr = raw.get("frequencies", {"start": 1.0, "stop": 500.0, "step": 1.0})
+    if not isinstance(fr, dict) or set(fr) - {"start", "stop", "step"}:
+        extra = sorted(set(fr) - {"start", "stop", "step"}) if isinstance(fr, dict) else fr
+        raise InputError(f"{where}: [frequencies]: unknown key(s) {extra} (known: start, stop, step [Hz])")
     try:
         f0, f1, df = (float(fr[k]) for k in ("start", "stop", "step"))
     except (KeyError, TypeError, ValueError):

@@ -360,6 +360,11 @@ def test_sweep_checkpoints_follow_every_input(model, tmp_path):
     (lambda s: s.replace('case = "y"', 'case = "z"'), "no load case 'z'"),
     (lambda s: s.replace("step = 7.0", "step = 7.0\n[frequencies.extra"), "not valid TOML"),
     (lambda s: s.replace("[components.car]", '[components."../car"]'), "component name '../car' is not allowed"),
+    (lambda s: s.replace("step = 7.0", "step = 7.0\nsteps = 3"), "[frequencies]: unknown key(s) ['steps']"),
+    (lambda s: s.replace("n_radial = 3 }", 'n_radial = "six" }', 1), "parameter n_radial = 'six' must be a finite"),
+    (lambda s: s.replace("inner_radius = 0.012", 'inner_radius = "twelve"', 1), "inner_radius = 'twelve' must be"),
+    (lambda s: s.replace("mesh_size = 0.02 }", 'mesh_size = "fine" }'), "mesh_size = 'fine' must be a finite number"),
+    (lambda s: s.replace("mesh_size = [0.05, 0.025, 0.025]", "mesh_size = 0.05"), "must be three element sizes"),
     (lambda s: s.replace('name = "y"', 'name = "q/../../x"'), "load name 'q/../../x' is not allowed"),
 ])
 def test_bad_system_files(tmp_path, edit, match):
@@ -372,6 +377,25 @@ def test_bad_system_files(tmp_path, edit, match):
     assert proc.returncode == 2, proc.stderr
     assert match in proc.stderr and "Traceback" not in proc.stderr
     assert not (out / "power.csv").exists() and not (out / "results.h5").exists()
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--chunk-size", "0"], "--chunk-size: '0': expected a whole number ≥ 1"),
+    (["--workers", "-3"], "--workers: '-3': expected a whole number ≥ 1"),
+])
+def test_bad_sweep_options(tmp_path, args, match):
+    proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "sweep", "suspension", "--vary",
+                           "bushing2.angle_z=0:10:10", "--out", str(tmp_path / "o")] + args,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and match in proc.stderr and not (tmp_path / "o").exists()
+
+
+def test_binary_system_file_is_refused(tmp_path):
+    p = tmp_path / "bin.toml"
+    p.write_bytes(b"\x00\x01\xff\xfe")
+    proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(p), "--out", str(tmp_path / "o")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "not valid TOML: not UTF-8" in proc.stderr and "Traceback" not in proc.stderr
 
 
 def test_bad_sweep_arguments(model):

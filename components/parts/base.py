@@ -28,4 +28,22 @@ def take(given: dict, defaults: dict, where: str, hint: str | None = None) -> di
     missing = sorted(k for k, v in out.items() if v is REQUIRED)
     if missing:
         raise InputError(f"{where}: needs parameter(s) {missing}")
+    for k, v in given.items():  # a parameter whose default is a number takes a number of the same kind
+        d = defaults[k]
+        if isinstance(d, bool) or not isinstance(d, (int, float)) or d is REQUIRED:
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v or v in (float("inf"), float("-inf")):
+            raise InputError(f"{where}: parameter {k} = {v!r} must be a finite number (default {d!r})")
+        if isinstance(d, int) and float(v) != int(v):
+            raise InputError(f"{where}: parameter {k} = {v!r} must be a whole number (default {d!r})")
     return out
+
+
+def number(value, name: str, where: str | None = None, positive: bool = True) -> float:
+    """A finite (positive) real number, or an :class:`InputError` naming the parameter (and ``where``)."""
+    pre = f"{where}: " if where else ""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (value == value and abs(value) != float("inf")):
+        raise InputError(f"{pre}parameter {name} = {value!r} must be a finite number")
+    if positive and not value > 0:
+        raise InputError(f"{pre}parameter {name} = {value!r} must be > 0")
+    return float(value)

@@ -38,7 +38,7 @@ from ..errors import InputError
 from ..fe.axisym import HarmonicFE, rigid_sleeve_map, volume
 from ..fe.rubber import Rubber, default_rubber, from_parameters, split_coefficients
 from ..fe.solvers import CondensedPencil
-from .base import REQUIRED, take
+from .base import REQUIRED, number, take
 from .bushing_reduced import ReducedBushing, reduce_bushing
 
 PARAMETERS = {"inner_radius": REQUIRED, "outer_radius": REQUIRED, "length": REQUIRED, "n_radial": 6, "rubber": None,
@@ -353,6 +353,8 @@ def make(parameters: dict, name: str = "bushing") -> ReducedBushing:
     to 1e-8; its tunables are ``rubber.NAME`` and ``loss_scale``."""
     where = f"component {name!r}"
     p = take(parameters, PARAMETERS, where)
+    for k in ("inner_radius", "outer_radius", "length"):
+        number(p[k], k, where)
     mat = p["rubber"]
     if mat is None:
         material = default_rubber()

@@ -37,7 +37,7 @@ from ..fe.materials import STEEL
 from ..fe.mesh import box_union_mesh
 from ..fe.solid import FEModel
 from ..reduction.craig_bampton import Substructure, reduce_uci
-from .base import take
+from .base import number, take
 
 PARAMETERS = {"design": "ladder", "loss_factor": 0.04, "mesh_size": None, "freq_limit": None}
 CACHED = True
@@ -116,7 +116,10 @@ def make(parameters: dict, name: str = "car"):
     p = take(parameters, PARAMETERS, where)
     try:
         d = design(p["design"])
-        h = d.mesh_size if p["mesh_size"] is None else tuple(p["mesh_size"])
+        ms = p["mesh_size"]
+        if ms is not None and not (isinstance(ms, (list, tuple)) and len(ms) == 3):
+            raise InputError(f"parameter mesh_size = {ms!r} must be three element sizes [m] (x, y, z)")
+        h = d.mesh_size if ms is None else tuple(number(v, "mesh_size") for v in ms)
         limit = d.freq_limit if p["freq_limit"] is None else float(p["freq_limit"])
         return reduce_uci(build(h=h, d=d, loss_factor=float(p["loss_factor"])), limit, name)
     except InputError as exc:

@@ -13,14 +13,27 @@ def fmus(p) -> None:
 def sweep(p, chunk: int) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run the chunks on an existing dask.distributed scheduler (tcp://host:port)")
-    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: one per core)")
-    p.add_argument("--chunk-size", type=int, default=chunk, help=f"points per checkpointed chunk (default {chunk})")
+    p.add_argument("--workers", type=positive_int, default=None, help="local worker processes ≥ 1 (default: one per core)")
+    p.add_argument("--chunk-size", type=positive_int, default=chunk, help=f"points per checkpointed chunk ≥ 1 (default {chunk})")
     progress(p)
 
 
 def strict(p) -> None:
     p.add_argument("--strict", action="store_true",
                    help="non-reciprocal or active component data is an error, not a warning (as strict = true in the system file)")
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number ≥ 1 (a bad one is a usage error naming the option)."""
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number ≥ 1") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number ≥ 1")
+    return value
 
 
 def float_list(text: str) -> list[float]:
