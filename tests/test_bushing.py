@@ -224,13 +224,13 @@ def test_cli_writes_csv_and_plot(tmp_path):
     assert proc.returncode == 0, proc.stderr
     with open(out / "bushing_stiffness.csv") as fh:
         rows = list(csv.DictReader(fh))
-    assert list(rows[0]) == ["frequency_hz"] + [f"{k}_{p}" for k in ("axial", "radial", "torsion", "conical")
-                                                for p in ("re", "im")]
+    units = {"axial": "N_per_m", "radial": "N_per_m", "torsion": "Nm_per_rad", "conical": "Nm_per_rad"}
+    assert list(rows[0]) == ["frequency_hz"] + [f"{k}_{p}_{u}" for k, u in units.items() for p in ("re", "im")]
     assert len(rows) == 30 and float(rows[-1]["frequency_hz"]) == 300.0
     ref = Bushing(0.012, 0.03, 0.06, FractionalZener(G0=0.5e6, Ginf=50e6, tau=1e-12, alpha=0.2), n_radial=3)
     t = ref.terms([10.0])
-    assert np.isclose(float(rows[0]["radial_re"]), t["radial"][0].real, rtol=1e-9)
-    assert np.isclose(float(rows[0]["conical_im"]), t["conical"][0].imag, rtol=1e-9)
+    assert np.isclose(float(rows[0]["radial_re_N_per_m"]), t["radial"][0].real, rtol=1e-9)
+    assert np.isclose(float(rows[0]["conical_im_Nm_per_rad"]), t["conical"][0].imag, rtol=1e-9)
     assert (out / "bushing_stiffness.png").stat().st_size > 10_000
 
 
@@ -405,3 +405,14 @@ def test_degenerate_wall_is_refused_before_meshing(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "section elements" in proc.stderr and "Traceback" not in proc.stderr
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_cli_negative_scientific_number_is_a_value(tmp_path):
+    """``--shear-modulus -1e6`` reaches the model's own check (argparse alone took it for an option)."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "bushing", "--inner-radius", "0.012",
+                           "--outer-radius", "0.022", "--length", "0.06", "--shear-modulus", "-1e6",
+                           "--out", str(tmp_path / "b")], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "shear modulus G=-1000000.0 must be > 0" in proc.stderr

@@ -13,8 +13,18 @@ from . import brake, build, bushing, cms, export_ssp, main_job, orientation, rim
 COMMANDS = (cms, build, main_job, export_ssp, bushing, brake, rims, run, orientation, sweep)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, but ``-1e6`` is a negative number, not an option (argparse knows only ``-1`` and ``-1.5``)."""
+
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        import re
+
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="uci", description="Substructuring with undeformed coupling interfaces")
+    p = _Parser(prog="uci", description="Substructuring with undeformed coupling interfaces")
     sub = p.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
         command.add_parser(sub)

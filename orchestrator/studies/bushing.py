@@ -12,6 +12,11 @@ COLUMNS = ("axial", "radial", "torsion", "conical")
 UNITS = {"axial": "N/m", "radial": "N/m", "torsion": "N·m/rad", "conical": "N·m/rad"}
 
 
+def unit_tag(unit: str) -> str:
+    """A unit as a column-name suffix: N/m → N_per_m, N·m/rad → Nm_per_rad."""
+    return unit.replace("·", "").replace("/", "_per_")
+
+
 def rubber_model(shear_modulus=None, loss_factor=None, zener=None, dma=None, poisson=None, density=None):
     """The rubber of ``uci bushing``: constant loss (G, η), fractional Zener ("G0,GINF,TAU,ALPHA"), a DMA
     table, or the default compound — with optional Poisson's ratio and density."""
@@ -58,7 +63,7 @@ def stiffness_table(inner_radius: float, outer_radius: float, length: float, out
     reciprocity(D, tol=1e-8).require()
     passivity(D, tol=1e-8).require()
     terms = {k: D[:, i, j] for k, (i, j) in TERMS.items()}
-    header = ["frequency_hz"] + [f"{k}_{p}" for k in COLUMNS for p in ("re", "im")]
+    header = ["frequency_hz"] + [f"{k}_{p}_{unit_tag(UNITS[k])}" for k in COLUMNS for p in ("re", "im")]
     rows = np.column_stack([f] + [part(terms[k]) for k in COLUMNS for part in (np.real, np.imag)])
     write_csv(f"{out}/bushing_stiffness.csv", header, rows.tolist())
 
@@ -129,7 +134,7 @@ def rotation_table(inner_radius: float, outer_radius: float, length: float, out:
     bush = Bushing(inner_radius, outer_radius, length, material, n_radial=n_radial)
     prepare_output_folder(out)
     K = rotated_stiffness(bush.dynamic_stiffness(f)[0], placement_deg, axis, ang)  # (n_a, n_f, 6, 6)
-    header = ["angle_deg", "frequency_hz"] + [f"{n}_{p}_{UNITS_6[n].replace('·', '').replace('/', '_per_')}"
+    header = ["angle_deg", "frequency_hz"] + [f"{n}_{p}_{unit_tag(UNITS_6[n])}"
                                               for n, _, _ in TERMS_6 for p in ("re", "im")]
     rows = []
     for a in range(len(ang)):
