@@ -12,12 +12,24 @@ as in the thesis); each connector 20 × 40 × 20 mm.
     arm +x: block 2, connector 1        arm +y: block 4, connector 5
     arm −x: block 6, connector 7        arm −y: load face F
 
+Two layouts of the blocks (``layout``):
+
+* ``"end"`` (default) — block and connector continue the arm beyond its end; the interface is the arm's
+  end cross-section (40 × 20 mm). In bending a beam's cross-section stays plane, so the rigid-interface
+  assumption of CB-UCI (thesis §4.2.4, Eq 4.11) is nearly exact on the cross's side of it.
+* ``"side"`` — the same block lies flat on the arm's upper face (z = 20 mm) over the last 40 mm of the
+  arm (footprint 40 × 40 mm), the connector (40 × 40 × 20 mm) on top of it, its upper face fixed. The
+  interface is then a patch of the arm's surface that curves with the arm's bending and shears with
+  its torsion: not a plane section, so the rigid-interface assumption is genuinely approximate. The
+  load F stays on the end face of arm −y.
+
 Materials: steel E = 210 GPa, ν = 0.3, ρ = 7800 kg/m³, η = 0.01; blocks E = E_rel·E_steel,
 ν = 0.45, ρ = 1100 kg/m³ (rubber-like), η = 0.05.
 
 As a part (``model = "cross_structure"``, ``uci build sub1 … sub7``): ``part`` = sub1 … sub7, CB-UCI
 with the steel parts' inner modes to 16 kHz and the soft blocks' to 2 kHz (docs/cms-study.md), at
-E_rel = 1e-4 on a 15 mm mesh (``mesh_size``).
+E_rel = 1e-4 on a 15 mm mesh (``mesh_size``), ``layout`` "end" (default) or "side" — a parameter,
+so it is part of the disk-cache key.
 """
 from __future__ import annotations
 
@@ -34,16 +46,18 @@ from ..fe.solid import FEModel
 from ..reduction.craig_bampton import Substructure, reduce_uci
 from .base import REQUIRED, take
 
-PARAMETERS = {"part": REQUIRED, "mesh_size": 0.015, "e_rel": 1e-4}
+PARAMETERS = {"part": REQUIRED, "mesh_size": 0.015, "e_rel": 1e-4, "layout": "end"}
 CACHED = True
 PARTS = tuple(f"sub{k}" for k in range(1, 8))
 SOFT = ("sub2", "sub4", "sub6")
+LAYOUTS = ("end", "side")
 
 THICKNESS = 0.02
 WIDTH = 0.04
 REACH = 0.15
 BLOCK = 0.04
 CONNECTOR = 0.02
+SIDE_BLOCK = 0.02  # the block's thickness normal to the arm face in the "side" layout (40 × 40 × 20 mm)
 
 STEEL = _STEEL.with_(eta=0.01)
 
@@ -71,16 +85,69 @@ def _arm_box(direction, r0, r1):
     return lo, hi
 
 
-def boxes():
-    """(region, lower corner, upper corner) of every box; region ``sub<k>`` is substructure k."""
+def _check_layout(layout: str) -> str:
+    if layout not in LAYOUTS:
+        raise InputError(f"test structure layout {layout!r}: choose one of {', '.join(LAYOUTS)}")
+    return layout
+
+
+def _side_box(direction, z0, z1):
+    """Box on the arm's upper face over its last BLOCK of length, the full arm width, from z0 to z1."""
+    lo, hi = _arm_box(direction, REACH - BLOCK, REACH)
+    lo[2], hi[2] = z0, z1
+    return lo, hi
+
+
+def boxes(layout: str = "end"):
+    """(region, lower corner, upper corner) of every box; region ``sub<k>`` is substructure k.
+
+    In the ``"side"`` layout the blocked arms are split at the block's inner edge (two boxes of
+    region sub3), so the cross's own mesh has the grid line the assembled mesh has there and the
+    substructure meshes stay conforming with the direct model.
+    """
+    _check_layout(layout)
     half = WIDTH / 2
     out = [("sub3", (-half, -half, 0.0), (half, half, THICKNESS))]
     for d in list(v[0] for v in ARMS.values()) + [LOAD_ARM]:
-        out.append(("sub3", *_arm_box(d, half, REACH)))
+        if layout == "side" and d != LOAD_ARM:
+            out.append(("sub3", *_arm_box(d, half, REACH - BLOCK)))
+            out.append(("sub3", *_arm_box(d, REACH - BLOCK, REACH)))
+        else:
+            out.append(("sub3", *_arm_box(d, half, REACH)))
     for d, blk, con in ARMS.values():
-        out.append((f"sub{blk}", *_arm_box(d, REACH, REACH + BLOCK)))
-        out.append((f"sub{con}", *_arm_box(d, REACH + BLOCK, REACH + BLOCK + CONNECTOR)))
+        if layout == "end":
+            out.append((f"sub{blk}", *_arm_box(d, REACH, REACH + BLOCK)))
+            out.append((f"sub{con}", *_arm_box(d, REACH + BLOCK, REACH + BLOCK + CONNECTOR)))
+        else:
+            out.append((f"sub{blk}", *_side_box(d, THICKNESS, THICKNESS + SIDE_BLOCK)))
+            out.append((f"sub{con}", *_side_box(d, THICKNESS + SIDE_BLOCK, THICKNESS + SIDE_BLOCK + CONNECTOR)))
     return out
+
+
+def faces(direction, layout: str = "end"):
+    """The three faces of one blocked arm: [(predicate, reference point)] for arm ↔ block,
+    block ↔ connector and the connector's fixed face (its reference point unused).
+
+    ``"end"``: the planes at radius REACH, REACH + BLOCK, REACH + BLOCK + CONNECTOR along the arm;
+    ``"side"``: the planes z = THICKNESS, + SIDE_BLOCK, + CONNECTOR within the block's footprint. The
+    reference point is the face centre.
+    """
+    d = np.array(direction, float)
+    if _check_layout(layout) == "end":
+        return [(lambda x, y, z, r=r: _plane(d, r)(x, y, z) & _in_arm(d, x, y), _face_centre(d, r))
+                for r in (REACH, REACH + BLOCK, REACH + BLOCK + CONNECTOR)]
+    tol = 1e-9
+    mid = REACH - BLOCK / 2
+
+    def on(z0):
+        def pred(x, y, z):
+            along = d[0] * x + d[1] * y
+            return (np.abs(z - z0) < tol) & (np.abs(along - mid) <= BLOCK / 2 + tol) & _in_arm(d, x, y)
+
+        return pred
+
+    return [(on(z0), np.array([d[0] * mid, d[1] * mid, z0]))
+            for z0 in (THICKNESS, THICKNESS + SIDE_BLOCK, THICKNESS + SIDE_BLOCK + CONNECTOR)]
 
 
 def _plane(direction, r, tol=1e-9):
@@ -120,22 +187,38 @@ class CrossStructure:
 
 
 
-def build(h=0.02, order: int = 2, e_rel: float = 1e-4, h_sub: dict | None = None) -> CrossStructure:
-    """Mesh the test structure with element size ``h`` (scalar or per axis) and order 1/2.
+def build(h=0.02, order: int = 2, e_rel: float = 1e-4, h_sub: dict | None = None,
+          layout: str = "end") -> CrossStructure:
+    """Mesh the test structure (thesis Fig 4.2) and set up its direct model and seven substructures.
 
-    ``h_sub`` optionally gives substructures their own element size: the substructure meshes
-    then do not conform across interfaces (allowed by CB-UCI); the assembled direct model is
-    always meshed with ``h``.
+    Parameters
+    ----------
+    h : float or tuple
+        Element size (scalar or per axis).
+    order : int
+        Element order, 1 or 2 (27-node hexahedra).
+    e_rel : float
+        The blocks' relative Young's modulus E_soft / E_steel.
+    h_sub : dict, optional
+        Substructures' own element sizes: their meshes then do not conform across interfaces
+        (allowed by CB-UCI); the assembled direct model is always meshed with ``h``.
+    layout : ``"end"`` or ``"side"``
+        Blocks on the arms' end faces or on their upper faces (module docstring).
+
+    Returns
+    -------
+    CrossStructure
+        With ``h_sub`` not given, the substructure meshes have the direct model's nodes, so classic
+        CB couples node to node.
     """
-    allboxes = boxes()
+    allboxes = boxes(layout)
     full_mesh = box_union_mesh(allboxes, h)
     mats = {f"sub{k}": STEEL for k in (1, 3, 5, 7)}
     mats.update({f"sub{k}": block_material(e_rel) for k in (2, 4, 6)})
     full = FEModel(full_mesh, mats, order=order)
+    arm_faces = {name: faces(d, layout) for name, (d, _, _) in ARMS.items()}
 
-    outer = REACH + BLOCK + CONNECTOR
-    fixed = np.concatenate([full.nodes_where(lambda x, y, z, d=d: _plane(d, outer)(x, y, z)
-                                             & _in_arm(d, x, y)) for d, _, _ in ARMS.values()])
+    fixed = np.concatenate([full.nodes_where(arm_faces[name][2][0]) for name in ARMS])
     load_pred = _facet_on_arm_end(LOAD_ARM, REACH)
     full_load = full.traction_load(load_pred, TRACTION)
 
@@ -148,14 +231,13 @@ def build(h=0.02, order: int = 2, e_rel: float = 1e-4, h_sub: dict | None = None
         subs[region] = Substructure(region, model, [])
     cross = subs["sub3"]
     for name, (d, blk, con) in ARMS.items():
-        r_in, r_out = REACH, REACH + BLOCK
-        mk = lambda m, nm, r, d=d: make_interface(  # noqa: E731
-            m, nm, where=lambda x, y, z: _plane(d, r)(x, y, z) & _in_arm(d, x, y), ref_point=_face_centre(d, r))
-        cross.interfaces.append(mk(cross.model, f"arm_{name}", r_in))
+        (arm, arm_ref), (back, back_ref), (outer, _) = arm_faces[name]
+        cross.interfaces.append(make_interface(cross.model, f"arm_{name}", where=arm, ref_point=arm_ref))
         b, c = subs[f"sub{blk}"], subs[f"sub{con}"]
-        b.interfaces += [mk(b.model, "cross", r_in), mk(b.model, "connector", r_out)]
-        c.interfaces.append(mk(c.model, "block", r_out))
-        c.fixed = c.model.nodes_where(lambda x, y, z, d=d: _plane(d, outer)(x, y, z) & _in_arm(d, x, y))
+        b.interfaces += [make_interface(b.model, "cross", where=arm, ref_point=arm_ref),
+                         make_interface(b.model, "connector", where=back, ref_point=back_ref)]
+        c.interfaces.append(make_interface(c.model, "block", where=back, ref_point=back_ref))
+        c.fixed = c.model.nodes_where(outer)
     cross.loads["F"] = cross.model.traction_load(load_pred, TRACTION)
     for s in subs.values():  # re-run the consistency checks on the completed substructures
         s.__post_init__()
@@ -183,8 +265,8 @@ def _facet_on_arm_end(direction, r):
 
 
 @functools.lru_cache(maxsize=2)
-def _structure(h: float, e_rel: float) -> CrossStructure:
-    return build(h=h, e_rel=e_rel)
+def _structure(h: float, e_rel: float, layout: str) -> CrossStructure:
+    return build(h=h, e_rel=e_rel, layout=layout)
 
 
 def make(parameters: dict, name: str | None = None):
@@ -192,5 +274,5 @@ def make(parameters: dict, name: str | None = None):
     p = take(parameters, PARAMETERS, f"component {name or parameters.get('part')!r}")
     if p["part"] not in PARTS:
         raise InputError(f"component {name!r}: part {p['part']!r}; the test structure has {', '.join(PARTS)}")
-    sub = _structure(float(p["mesh_size"]), float(p["e_rel"])).substructures[p["part"]]
+    sub = _structure(float(p["mesh_size"]), float(p["e_rel"]), _check_layout(str(p["layout"]))).substructures[p["part"]]
     return reduce_uci(sub, 2000.0 if p["part"] in SOFT else 16000.0, name or p["part"])

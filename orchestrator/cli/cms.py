@@ -1,4 +1,6 @@
 """``uci cms-study``: direct FE vs classic CB vs CB-UCI on the test structure (thesis Figs 4.3, 4.4)."""
+from components.parts.cross_structure import LAYOUTS
+
 from ..studies.cms import run_study
 from . import options
 
@@ -6,8 +8,10 @@ from . import options
 def add_parser(sub) -> None:
     c = sub.add_parser("cms-study", help="CB vs CB-UCI vs direct FE on the test structure (thesis Fig 4.3/4.4)")
     c.add_argument("--out", required=True, help="output folder")
-    c.add_argument("--quick", action="store_true", help="coarse version (under a minute)")
+    c.add_argument("--quick", action="store_true", help="coarse version: 20 mm mesh, 4 Hz grid")
     c.add_argument("--mode-factor", type=float, default=None,
                    help="truncated set: inner modes below FACTOR × 1000 Hz (default 2)")
+    c.add_argument("--layout", choices=LAYOUTS, default="end",
+                   help="blocks on the arms' end faces (default) or on their upper faces (interfaces in bending)")
     options.progress(c)
-    c.set_defaults(func=lambda a: run_study(a.out, a.quick, a.mode_factor, not a.no_progress))
+    c.set_defaults(func=lambda a: run_study(a.out, a.quick, a.mode_factor, not a.no_progress, a.layout))
