@@ -83,7 +83,7 @@ def test_truncated_inner_modes_converge_in_the_high_band():
     from orchestrator.studies.cms import QUICK, band_rel_diff
 
     s = ts.build(h=0.02, e_rel=1e-4)
-    f = QUICK.frequencies[QUICK.frequencies > 600]
+    f = QUICK.log_grid[QUICK.log_grid > 600]  # 18 lines: the grid this convergence was set on
     r_dir = _direct_rms(s, f)
     errs = []
     for factor in (2, 8, 32):

@@ -16,7 +16,7 @@ Two layouts of the blocks (``layout``):
 
 * ``"end"`` (default) — block and connector continue the arm beyond its end; the interface is the arm's
   end cross-section (40 × 20 mm). In bending a beam's cross-section stays plane, so the rigid-interface
-  assumption of CB-UCI (thesis §4.2.4, Eq 4.11) is nearly exact on the cross's side of it.
+  assumption of CB-UCI (thesis §4.2, Ψ_Σ of Eq 4.5 = rigid motions) is nearly exact on the cross's side of it.
 * ``"side"`` — the same block lies flat on the arm's upper face (z = 20 mm) over the last 40 mm of the
   arm (footprint 40 × 40 mm), the connector (40 × 40 × 20 mm) on top of it, its upper face fixed. The
   interface is then a patch of the arm's surface that curves with the arm's bending and shears with
@@ -274,5 +274,6 @@ def make(parameters: dict, name: str | None = None):
     p = take(parameters, PARAMETERS, f"component {name or parameters.get('part')!r}")
     if p["part"] not in PARTS:
         raise InputError(f"component {name!r}: part {p['part']!r}; the test structure has {', '.join(PARTS)}")
-    sub = _structure(float(p["mesh_size"]), float(p["e_rel"]), _check_layout(str(p["layout"]))).substructures[p["part"]]
+    layout = _check_layout(str(p["layout"]))
+    sub = _structure(float(p["mesh_size"]), float(p["e_rel"]), layout).substructures[p["part"]]
     return reduce_uci(sub, 2000.0 if p["part"] in SOFT else 16000.0, name or p["part"])

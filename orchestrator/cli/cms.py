@@ -13,5 +13,10 @@ def add_parser(sub) -> None:
                    help="truncated set: inner modes below FACTOR × 1000 Hz (default 2)")
     c.add_argument("--layout", choices=LAYOUTS, default="end",
                    help="blocks on the arms' end faces (default) or on their upper faces (interfaces in bending)")
+    c.add_argument("--df", type=float, default=None,
+                   help="step of the uniform frequency grid the band errors are taken on [Hz] (default 1, quick 4)")
+    c.add_argument("--e-rel", type=float, nargs="+", default=None, metavar="E",
+                   help="relative Young's moduli of the blocks (default 1e-6 1e-5 … 1)")
     options.progress(c)
-    c.set_defaults(func=lambda a: run_study(a.out, a.quick, a.mode_factor, not a.no_progress, a.layout))
+    c.set_defaults(func=lambda a: run_study(a.out, a.quick, a.mode_factor, not a.no_progress, a.layout,
+                                            a.df, a.e_rel))

@@ -19,7 +19,7 @@ written alongside (``rel_diff_log_grid``), to show how much the ordering depends
 ``layout`` selects the test structure's blocks on the arms' end faces or on their upper faces
 (:mod:`components.parts.cross_structure`); every output file name carries it. The rigid-interface
 residual of the direct solution on the cross's interfaces (:func:`rigid_interface_residual`) measures
-how far the exact interface motion is from the six rigid motions CB-UCI assumes (Eq 4.11).
+how far the exact interface motion is from the six rigid motions CB-UCI assumes (Ψ_Σ of Eq 4.5).
 """
 from __future__ import annotations
 
@@ -106,8 +106,8 @@ def rigid_interface_residual(structure, f, u) -> dict[str, float]:
     """How far the cross's interfaces deform in the direct solution, per band.
 
     For each interface Σ of the cross, the nodal motion u_Σ(ω) is split into its least-squares rigid
-    part R R⁺ u_Σ (R: the six rigid motions about the reference point, Eq 4.11) and the rest; the
-    residual over a band B is
+    part R R⁺ u_Σ (R: the six rigid motions about the reference point, CB-UCI's Ψ_Σ in Eq 4.5) and the
+    rest; the residual over a band B is
 
         ρ_B = sqrt( Σ_{f∈B} Σ_Σ |u_Σ − R R⁺ u_Σ|² / Σ_{f∈B} Σ_Σ |u_Σ|² ),
 
@@ -279,18 +279,48 @@ def write_outputs(out: str, f, responses, rows, settings: StudySettings, residua
 
 
 def run_study(out: str, quick: bool = False, mode_factor: float | None = None, progress: bool = True,
-              layout: str = "end") -> list[str]:
+              layout: str = "end", df: float | None = None, e_rels=None) -> list[str]:
     """``uci cms-study``: compute and write the study of one layout; returns the report lines.
 
-    Writes cms_study_LAYOUT.csv/.png/.h5, response_LAYOUT.png and interface_residual_LAYOUT.csv; the report
-    gives the worst band relative difference per method and mode set (over E_rel ≤ 1e-3 and overall) on
-    the uniform grid, and the rigid-interface residual of the cross at E_rel = 1e-4.
+    Parameters
+    ----------
+    out : str
+        Output folder.
+    quick : bool
+        :data:`QUICK` settings (20 mm mesh, 4 Hz grid) instead of :data:`DEFAULT` (15 mm, 1 Hz).
+    mode_factor : float, optional
+        Truncated set: inner modes below mode_factor × 1000 Hz.
+    progress : bool
+        Show a progress bar.
+    layout : ``"end"`` or ``"side"``
+        Where the blocks sit on the arms.
+    df : float, optional
+        Step of the uniform grid [Hz], overriding the settings' (1000 / df must be an integer).
+    e_rels : sequence of float, optional
+        The E_rel values, overriding the sweep 1e-6 … 1.
+
+    Returns
+    -------
+    list of str
+        Report lines: the worst band relative difference per method and mode set (over E_rel ≤ 1e-3 and
+        overall) on the uniform grid, and the cross's rigid-interface residual at the softest E_rel.
+        Written: cms_study_LAYOUT.csv/.png/.h5, response_LAYOUT.png, interface_residual_LAYOUT.csv.
     """
     prepare_output_folder(out)
     settings = QUICK if quick else DEFAULT
     if layout not in ts.LAYOUTS:
         raise InputError(f"--layout {layout}: choose one of {', '.join(ts.LAYOUTS)}")
     settings = dataclasses.replace(settings, layout=layout)
+    if df is not None:
+        n = F_MAX / df if df > 0 else 0.0
+        if not (n >= 1 and abs(n - round(n)) < 1e-9):
+            raise InputError(f"--df {df}: must divide {F_MAX:g} Hz into a whole number of steps")
+        settings = dataclasses.replace(settings, df=float(df))
+    if e_rels is not None:
+        e_rels = tuple(sorted(float(e) for e in e_rels))
+        if not e_rels or e_rels[0] <= 0:
+            raise InputError(f"--e-rel {' '.join(map(str, e_rels))}: give values > 0")
+        settings = dataclasses.replace(settings, e_rels=e_rels)
     if mode_factor is not None:
         if not mode_factor > 0:
             raise InputError(f"--mode-factor {mode_factor}: must be > 0")
@@ -309,8 +339,8 @@ def run_study(out: str, quick: bool = False, mode_factor: float | None = None, p
              "worst band relative difference to direct FE:   E_rel <= 1e-3   all E_rel"]
     for key, err in overall.items():
         lines.append(f"  {key[0]:>3} {key[1]:>9} inner modes {soft.get(key, float('nan')):16.2e} {err:11.2e}")
-    rho = {band: float(r) for _l, e, band, r in residual_rows if np.isclose(float(e), 1e-4)}
-    if rho:
-        lines.append("rigid-interface residual of the cross at E_rel = 1e-4: "
-                     + ", ".join(f"{b} {v:.2e}" for b, v in rho.items()))
+    e0 = settings.e_rels[0]
+    rho = {band: float(r) for _l, e, band, r in residual_rows if np.isclose(float(e), e0)}
+    lines.append(f"rigid-interface residual of the cross at E_rel = {e0:.0e}: "
+                 + ", ".join(f"{b} {v:.2e}" for b, v in rho.items()))
     return lines
