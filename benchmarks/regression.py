@@ -4,7 +4,7 @@ Runs ``uci run suspension``, ``uci orientation-study``, ``uci cms-study --quick`
 ``uci bushing`` into WORK/after with the code of this checkout, and (with ``--before-rev``) the same
 commands of an earlier git revision into WORK/before, each with its own empty component cache; then
 compares every numeric column of power.csv, power_y.csv, orientation.csv, orientation_summary.csv,
-cms_study.csv, rims.csv and bushing_stiffness.csv: the largest difference relative to the column's
+cms_study_end.csv (cms_study.csv before the layouts), rims.csv and bushing_stiffness.csv: the largest difference relative to the column's
 largest magnitude must be ≤ 1e-12. Prints one line per file; exit status 1 if any file differs.
 
 Both sides run with MKL's reproducible mode (``MKL_CBWR=AUTO,STRICT``) and one fixed ARPACK starting
@@ -35,7 +35,9 @@ COMMANDS = {
     "rim": ["rim-study"],
 }
 FILES = {"run": ["power.csv", "power_y.csv", "path_share.csv"], "orient": ["orientation.csv", "orientation_summary.csv"],
-         "cms": ["cms_study.csv"], "bushing": ["bushing_stiffness.csv"], "rim": ["rims.csv", "rim_dynamic_stiffness.csv"]}
+         "cms": ["cms_study_end.csv"], "bushing": ["bushing_stiffness.csv"], "rim": ["rims.csv", "rim_dynamic_stiffness.csv"]}
+#: files renamed since: the name an earlier revision wrote
+EARLIER_NAMES = {"cms_study_end.csv": "cms_study.csv"}
 TOL = 1e-12
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -124,6 +126,8 @@ def main(argv=None) -> int:
     for folder, names in FILES.items():
         for name in names:
             ref, new = os.path.join(before, folder, name), os.path.join(after, folder, name)
+            if not os.path.exists(ref) and name in EARLIER_NAMES:
+                ref = os.path.join(before, folder, EARLIER_NAMES[name])
             rel, col = compare(new, ref)
             ok = rel <= TOL
             failed |= not ok
