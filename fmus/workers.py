@@ -18,7 +18,37 @@ from components.contract import Interface, check_load_case
 from components.errors import InputError
 
 
-def _serve(path: str, parameters: dict, conn) -> None:  # pragma: no cover  (runs in the worker)
+def die_with_parent(parent_pid: int) -> None:
+    """Make this worker process end when ``parent_pid`` does, however the parent ends (``kill -9``
+    included): Linux's parent-death signal where there is one, and everywhere a watchdog thread that
+    polls the parent's pid once a second."""
+    import signal
+    import sys
+    import threading
+    import time
+
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before we got here
+        os._exit(1)
+
+    def watch():
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
+
+
+def _serve(path: str, parameters: dict, conn, parent_pid: int | None = None) -> None:  # pragma: no cover
+    if parent_pid is not None:
+        die_with_parent(parent_pid)
     try:
         from fmus.loader import FMUComponent
 
@@ -83,7 +113,7 @@ class RemoteFMU:
     def _start(self, parameters):
         ctx = mp.get_context("spawn")
         self._conn, child = ctx.Pipe()
-        self._proc = ctx.Process(target=_serve, args=(self.path, parameters, child), daemon=True)
+        self._proc = ctx.Process(target=_serve, args=(self.path, parameters, child, os.getpid()), daemon=True)
         self._proc.start()
         child.close()
 

@@ -73,9 +73,12 @@ def evaluate_points(model, points: list[dict]) -> dict:
 _WORKER_MODEL = None
 
 
-def _init_worker(model_bytes):
+def _init_worker(model_bytes, parent_pid):
     import pickle
 
+    from fmus.workers import die_with_parent
+
+    die_with_parent(parent_pid)  # a killed sweep leaves no workers behind
     global _WORKER_MODEL
     _WORKER_MODEL = pickle.loads(model_bytes)
 
@@ -157,7 +160,7 @@ def run_points(model, points: list[dict], out: str, scheduler: str | None = None
 
             blob = pickle.dumps(model)
             with ProcessPoolExecutor(n, mp_context=mp.get_context("spawn"), initializer=_init_worker,
-                                     initargs=(blob,)) as ex:
+                                     initargs=(blob, os.getpid())) as ex:
                 futs = {ex.submit(_local_chunk, chunks[k]): k for k in todo}
                 for fut in as_completed(futs):
                     save(futs[fut], fut.result())

@@ -347,6 +347,53 @@ def test_sweep_checkpoints_follow_every_input(model, tmp_path):
     assert len(list((tmp_path / "s" / ".sweep").iterdir())) == 3
 
 
+def _children(pid: int) -> list[int]:
+    out = []
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as fh:
+                    fields = fh.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid and fields[0] != "Z":
+                out.append(int(d))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_killed_sweep_leaves_no_workers(system_file, tmp_path):
+    """kill -9 of a running uci sweep: its worker processes end within a few seconds (parent-death signal
+    and a watchdog), instead of computing on for minutes."""
+    import signal
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "sweep", str(system_file), "--vary",
+                             "bushing2.angle_z=0:180:1", "--workers", "2", "--chunk-size", "1", "--no-progress",
+                             "--out", str(tmp_path / "s")], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and not list((tmp_path / "s").rglob("chunk_*.npz")):
+            time.sleep(0.2)
+        workers = _children(proc.pid)
+        assert workers, "the sweep did not start its workers"
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    deadline = time.time() + 10
+    while time.time() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.2)
+    assert not any(_alive(w) for w in workers)
+
+
 @pytest.mark.parametrize("edit, match", [
     (lambda s: s.replace('["arm.eye2", "bushing2.outer"]', '["arm.eye3", "bushing2.outer"]'), "no interface 'eye3'"),
     (lambda s: s.replace('["arm.eye2", "bushing2.outer"]', '["arm.eye1", "bushing2.outer"]'), "connected twice"),
