@@ -21,12 +21,14 @@ from components.errors import InputError
 def die_with_parent(parent_pid: int) -> None:
     """Make this worker process end when ``parent_pid`` does, however the parent ends (``kill -9``
     included): Linux's parent-death signal where there is one, and everywhere a watchdog thread that
-    polls the parent's pid once a second."""
+    polls the parent's pid once a second. Ctrl-C is ignored here: the parent stops its workers (one
+    message, no traceback per worker)."""
     import signal
     import sys
     import threading
     import time
 
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     if sys.platform.startswith("linux"):
         try:
             import ctypes

@@ -73,6 +73,17 @@ def evaluate_points(model, points: list[dict]) -> dict:
 _WORKER_MODEL = None
 
 
+def _stop(ex) -> None:
+    """Stop a process pool at once: pending chunks cancelled, running ones killed (their results are lost;
+    the chunks finished before are already saved)."""
+    procs = list(getattr(ex, "_processes", {}).values())  # no public handle on the workers
+    ex.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        p.kill()
+    for p in procs:
+        p.join(timeout=5)
+
+
 def _init_worker(model_bytes, parent_pid):
     import pickle
 
@@ -159,11 +170,16 @@ def run_points(model, points: list[dict], out: str, scheduler: str | None = None
             import multiprocessing as mp
 
             blob = pickle.dumps(model)
-            with ProcessPoolExecutor(n, mp_context=mp.get_context("spawn"), initializer=_init_worker,
-                                     initargs=(blob, os.getpid())) as ex:
+            ex = ProcessPoolExecutor(n, mp_context=mp.get_context("spawn"), initializer=_init_worker,
+                                     initargs=(blob, os.getpid()))
+            try:
                 futs = {ex.submit(_local_chunk, chunks[k]): k for k in todo}
                 for fut in as_completed(futs):
-                    save(futs[fut], fut.result())
+                    save(futs[fut], fut.result())  # each finished chunk is on disk at once
+            except BaseException:  # Ctrl-C or a failed chunk: stop now, keep the saved chunks
+                _stop(ex)
+                raise
+            ex.shutdown()
     bar.close()
     parts = []
     for p in path_of:

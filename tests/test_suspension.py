@@ -394,6 +394,32 @@ def test_killed_sweep_leaves_no_workers(system_file, tmp_path):
     assert not any(_alive(w) for w in workers)
 
 
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_interrupted_sweep_stops_at_once_and_keeps_its_chunks(system_file, tmp_path):
+    """Ctrl-C (SIGINT) of a running uci sweep: exits within a few seconds with one line, the chunks finished so
+    far stay on disk (a rerun resumes from them: test_sweep_local_dask_and_resume), no worker survives, no
+    result file is written."""
+    import signal
+    import time
+
+    cmd = [sys.executable, "-m", "orchestrator.cli", "sweep", str(system_file), "--vary", "bushing2.angle_z=0:180:1",
+           "--workers", "2", "--chunk-size", "1", "--no-progress", "--out", str(tmp_path / "s")]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((tmp_path / "s").rglob("chunk_*.npz"))) < 3:
+        time.sleep(0.1)
+    workers = _children(proc.pid)
+    t0 = time.time()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert time.time() - t0 < 5.0 and proc.returncode == 130
+    assert err.strip().splitlines()[-1] == "uci: interrupted" and "Traceback" not in err
+    kept = list((tmp_path / "s").rglob("chunk_*.npz"))
+    assert 3 <= len(kept) < 181 and not (tmp_path / "s" / "sweep.csv").exists()
+    time.sleep(0.5)
+    assert not any(_alive(w) for w in workers)
+
+
 @pytest.mark.parametrize("edit, match", [
     (lambda s: s.replace('["arm.eye2", "bushing2.outer"]', '["arm.eye3", "bushing2.outer"]'), "no interface 'eye3'"),
     (lambda s: s.replace('["arm.eye2", "bushing2.outer"]', '["arm.eye1", "bushing2.outer"]'), "connected twice"),
