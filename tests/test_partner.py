@@ -107,3 +107,20 @@ def test_dmig_route_written_with_pyyeti(partner_matrices, tmp_path):
     _check(block, comp)
     with pytest.raises(InputError, match="not in the DMIG"):
         from_dmig(tmp_path / "p.pch", "partner", interface_metadata(block.interfaces), [(99, 1)] * block.n_dofs)
+
+
+def test_partner_km_archive_in_file_route_says_which_form_is_expected(tmp_path):
+    """The partner archive of docs/partner-example.md (K, M, K_eta, interface_rows; no interface description)
+    given as ``file =``: the message names the form and the two ways to a usable file."""
+    import numpy as np
+    import pytest
+
+    from components.errors import InputError
+    from components.formats.component_file import load_component
+
+    np.savez(tmp_path / "p.npz", K=np.eye(6), M=np.eye(6), K_eta=np.zeros((6, 6)), interface_rows=np.arange(6))
+    with pytest.raises(InputError, match=r"partner's K/M archive \(K, K_eta, M, interface_rows\).*partner.from_npz"):
+        load_component(tmp_path / "p.npz")
+    np.savez(tmp_path / "q.npz", X=np.eye(2))
+    with pytest.raises(InputError, match="not a component file"):
+        load_component(tmp_path / "q.npz")

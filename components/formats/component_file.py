@@ -58,6 +58,15 @@ def load_component(path):
     path = os.fspath(path)
     try:
         with np.load(path, allow_pickle=False) as z:
+            if "meta" not in z.files:
+                if {"K", "M"} <= set(z.files):
+                    raise InputError(
+                        f"{path}: a partner's K/M archive ({', '.join(sorted(z.files))}) without the interface "
+                        "description a component file carries: read it with components.formats.partner.from_npz"
+                        "(path, name, interfaces) and save that with components.formats.save_component (the file "
+                        "form docs/component-contract.md describes), or send an FMU or a D(f) table")
+                raise InputError(f"{path}: not a component file (no 'meta' entry; it has {', '.join(z.files) or 'nothing'}"
+                                 "); see docs/component-contract.md for the file form")
             meta = json.loads(str(z["meta"]))
             arrays = {k: z[k] for k in z.files if k != "meta"}
     except (OSError, ValueError, KeyError) as exc:
