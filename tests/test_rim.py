@@ -17,34 +17,64 @@ from components.errors import InputError
 @pytest.fixture(scope="module")
 def coarse_rim2():
     d = rim.design("rim2")
-    return d, rim.build(d, n_theta=16, h=0.04)
+    return d, rim.build(d, n_theta=16, h=0.04, h_patch=0.0075)
 
 
 def test_table_6_1_masses():
-    """All five generated wheels within ±10 % of Table 6.1's masses (exact volumes of the geometry)."""
+    """All five generated wheels within ±10 % of Table 6.1's masses (exact volumes of the geometry, cores
+    subtracted); the aluminium spokes are cored, the steel rim a pressed disc."""
     for name, d in rim.DESIGNS.items():
         _, m_tab, _ = TABLE_6_1[name]
         assert abs(rim.mass(d) / m_tab - 1) <= 0.10, (name, rim.mass(d))
     assert rim.DESIGNS["rim1"].material == "steel" and rim.DESIGNS["rim1"].n_spokes == 0
     assert [rim.DESIGNS[n].n_spokes for n in ("rim2", "rim3", "rim4", "rim5")] == [7, 7, 7, 10]
     assert rim.DESIGNS["rim4"].spoke_pairs
+    assert rim.mass(rim.design("rim2", spoke_wall=0.0)) > rim.mass(rim.DESIGNS["rim2"]) + 0.3  # the cores are real (0.39 kg)
+
+
+def test_hollow_spoke_walls_are_cast_walls():
+    """Every wall of every aluminium spoke lies in the cast-wall range 6–12 mm by construction; walls
+    outside it, or a spoke too small for its core, are refused."""
+    lo, hi = rim.WALL_RANGE
+    assert (lo, hi) == (0.006, 0.012)
+    for name in ("rim2", "rim3", "rim4", "rim5"):
+        d = rim.DESIGNS[name]
+        w_min, w_max = rim.spoke_walls(d)
+        assert lo - 1e-12 <= w_min <= w_max <= hi + 1e-12, (name, w_min, w_max)
+        cores = rim.spoke_cores(d)
+        assert len(cores) >= d.n_spokes * (2 if d.spoke_pairs else 1)
+        for (r0, _, z0), (r1, _, z1) in cores:  # depth and radial end walls
+            assert np.isclose(z0 - (d.disc_z - d.spoke_thickness / 2), d.spoke_wall)
+            assert np.isclose(d.disc_z + d.spoke_thickness / 2 - z1, d.spoke_wall)
+            assert r0 >= d.hub_radius + d.spoke_wall - 1e-12 and r1 <= d.well_radius - d.barrel_thickness - d.spoke_wall + 1e-12
+    for bad in (dict(spoke_wall=0.004), dict(spoke_wall=0.013), dict(spoke_thickness=0.011),
+                dict(spoke_width_deg=8.0)):
+        with pytest.raises(InputError):
+            rim.design("rim2", **bad).validate()
+
+
+def test_hub_held_on_its_contact_annulus(coarse_rim2):
+    """The hub UCI is the mounting face's contact annulus r_bore … 65 mm, not the whole hub face."""
+    d, s = coarse_rim2
+    x, y, z = s.model.nodes[s.interfaces[0].nodes].T
+    r = np.hypot(x, y)
+    assert np.allclose(z, 0.0) and r.max() <= d.hub_contact_radius + 1e-9 and r.max() > 0.99 * d.hub_contact_radius
+    assert r.min() >= d.bore_radius * np.cos(np.pi / 16) - 1e-9 and d.hub_contact_radius < d.hub_radius
 
 
 def test_mass_and_stiffness_converge_under_refinement():
-    """FE mass → the exact volume's mass as the polygon refines; the flange stiffness decreases
-    monotonically (a displacement FE bound from above) by shrinking steps."""
+    """FE mass → the exact volume's mass as the polygon refines; the flange stiffness under the hammer
+    patch decreases (a displacement FE bounds it from above) as the patch mesh and then the whole mesh
+    refine, the patch mesh being resolved (< 1 % between 7.5 and 3.75 mm elements)."""
     d = rim.design("rim2")
-    res = []
-    for nt, h in ((12, 0.05), (24, 0.035), (36, 0.025)):
-        s = rim.build(d, n_theta=nt, h=h)
-        k = rim.flange_stiffness(s, d, [0.0], angles_deg=[0.0])[0, 0].real
-        res.append((s.model.mass(), k))
     m_exact = rim.mass(d)
-    err = [abs(m / m_exact - 1) for m, _ in res]
+    err = [abs(rim.build(d, n_theta=nt, h=h, patch=None).model.mass() / m_exact - 1)
+           for nt, h in ((12, 0.05), (24, 0.035), (36, 0.025))]
     assert err[0] > err[1] > err[2] and err[2] < 0.01, err
-    k = [r[1] for r in res]
+    k = [rim.flange_stiffness(rim.build(d, n_theta=nt, h=h, h_patch=hp), d, [0.0], angles_deg=[0.0])[0, 0].real
+         for nt, h, hp in ((16, 0.04, 0.0075), (16, 0.04, 0.00375), (24, 0.03, 0.00375))]
     assert k[0] > k[1] > k[2], k
-    assert abs(k[2] / k[1] - 1) < abs(k[1] / k[0] - 1) and abs(k[2] / k[1] - 1) < 0.05, k
+    assert abs(k[1] / k[0] - 1) < 0.01 and abs(k[2] / k[1] - 1) < 0.05, k
 
 
 def test_flange_stiffness_against_direct_solve(coarse_rim2):
@@ -98,8 +128,9 @@ def test_rim_study_cli_and_correlation(tmp_path):
     spl = tmp_path / "spl.csv"
     spl.write_text("rim,peak_105_120hz,peak_215_225hz\nrim1,62,55\nrim2,60,54\nrim5,58,52\n")
     out = tmp_path / "rims"
-    cmd = [sys.executable, "-m", "orchestrator.cli", "rim-study", "--rims", "rim1", "rim2", "rim5", "--n-theta", "24",
-           "--mesh-size", "0.035", "--fmax", "100", "--df", "10", "--spl", str(spl), "--out", str(out), "--no-progress"]
+    cmd = [sys.executable, "-m", "orchestrator.cli", "rim-study", "--rims", "rim1", "rim2", "rim5", "--n-theta", "16",
+           "--mesh-size", "0.04", "--patch-mesh", "0.0075", "--fmax", "100", "--df", "10", "--spl", str(spl),
+           "--out", str(out), "--no-progress"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr
     with open(out / "rims.csv") as fh:
@@ -107,9 +138,11 @@ def test_rim_study_cli_and_correlation(tmp_path):
     assert list(rows[0])[:5] == ["rim", "mass_kg", "static_stiffness_kn_per_m", "table_mass_kg",
                                  "table_static_stiffness_kn_per_m"]
     k = {r["rim"]: float(r["static_stiffness_kn_per_m"]) for r in rows}
-    assert k["rim1"] < k["rim2"]  # the steel rim is the softest, as in Table 6.1
+    assert k["rim1"] < k["rim2"] < k["rim5"]  # Table 6.1's order of these three (steel softest)
+    assert [int(r["stiffness_rank"]) for r in rows] == [int(r["table_stiffness_rank"]) for r in rows] == [1, 2, 3]
     for r in rows:
-        assert abs(float(r["mass_kg"]) / float(r["table_mass_kg"]) - 1) < 0.12
+        assert abs(float(r["mass_kg"]) / float(r["table_mass_kg"]) - 1) < 0.10
+    assert "stiffness ranking: rim1 < rim2 < rim5 (table: rim1 < rim2 < rim5)" in proc.stdout
     with open(out / "rim_correlation.csv") as fh:
         corr = list(csv.DictReader(fh))
     assert {c["versus"] for c in corr} == {"static_stiffness_kn_per_m", "mass_kg"} and len(corr) == 4

@@ -6,10 +6,13 @@ well walls and a well at R_w = R_b − 22 mm; the disc (wheel centre) at z = ``d
 (centre bore r_bore … r_hub, thickness ``hub_thickness``) and either N spokes (θ-sectors of
 ``spoke_width_deg``, pairs for "7 × 2") or, for a pressed steel wheel, a full disc with vent holes
 — all generated as cylindrical boxes (:func:`components.fe.mesh.revolved_box_union_mesh`).
+A cast spoke is hollow (cored): the outer sector box minus core boxes that leave walls of
+``spoke_wall`` … 12 mm on every side (:data:`WALL_RANGE`, :func:`spoke_cores`, :func:`spoke_walls`).
 
 Component frame: origin at the centre of the hub's mounting face, z = wheel axis (outboard).
-Interfaces (UCI): ``hub`` — the inboard face of the hub ring (the bolted mounting face against the
-brake-disc hat); ``bead`` — the bead-seat surfaces r = R_b of both seats (where the tyre sits). Both
+Interfaces (UCI): ``hub`` — the contact annulus of the hub's inboard face, r_bore … ``hub_contact_radius``
+(65 mm: where the mounting face bears on the brake-disc hat, outside the bolt circle of a 100–114.3 mm
+PCD), not the whole hub face; ``bead`` — the bead-seat surfaces r = R_b of both seats (where the tyre sits). Both
 have their reference point at the origin (so rims of different offset swap in a system without moving
 anything) and the wheel axes. CB-UCI gives the 12 × 12 D(ω) [hub, bead].
 
@@ -32,6 +35,11 @@ from ..reduction.craig_bampton import Substructure, reduce_uci
 from .base import take
 
 PARAMETERS = {"rim": "rim2", "n_theta": 36, "mesh_size": 0.02, "freq_limit": 3000.0}
+#: wall thickness of a cored cast-aluminium spoke [m]: the typical range of low-pressure-cast wheel walls
+WALL_RANGE = (0.006, 0.012)
+#: side of the square load patch on the flange face [m]: the contact of an impact-hammer tip / load cell
+#: (10–20 mm), as in a measured rim stiffness; the mesh is refined to ``PATCH_SIZE / 3`` under it
+PATCH_SIZE = 0.015
 CACHED = True
 INCH = 0.0254
 # cast/forged wheel alloy and pressed wheel steel (ρ 7850 kg/m³); η = 0.003: a one-piece metal wheel
@@ -57,8 +65,10 @@ class RimDesign:
     n_spokes: int = 7  # 0: pressed full disc with vent holes
     spoke_pairs: bool = False  # "7 × 2": each spoke is a pair
     spoke_width_deg: float = 14.0
-    spoke_thickness: float = 0.020
+    spoke_thickness: float = 0.020  # axial depth of the spoke section
+    spoke_wall: float = 0.0  # > 0: hollow (cored) spoke, walls spoke_wall … WALL_RANGE[1]; 0: solid
     pair_gap_deg: float = 6.0
+    hub_contact_radius: float = 0.065  # outer radius of the clamped contact annulus on the mounting face
     disc_thickness: float = 0.004  # full disc (steel)
     n_holes: int = 0
     hole_width_deg: float = 20.0
@@ -78,6 +88,20 @@ class RimDesign:
                 raise InputError(f"rim {self.name!r}: spokes of {span:g}° do not fit {self.n_spokes} times around")
         if not 0 < self.bore_radius < self.hub_radius < self.well_radius - self.barrel_thickness:
             raise InputError(f"rim {self.name!r}: need 0 < bore radius < hub radius < well radius")
+        if not self.bore_radius < self.hub_contact_radius <= self.hub_radius:
+            raise InputError(f"rim {self.name!r}: the hub contact radius must lie between the bore and hub radii")
+        if self.spoke_wall and self.n_spokes:
+            w0, w1 = WALL_RANGE
+            if not w0 - 1e-12 <= self.spoke_wall < w1:
+                raise InputError(f"rim {self.name!r}: spoke wall {self.spoke_wall * 1e3:g} mm outside the cast-wall "
+                                 f"range {w0 * 1e3:g} … {w1 * 1e3:g} mm")
+            if self.spoke_thickness <= 2 * self.spoke_wall:
+                raise InputError(f"rim {self.name!r}: spoke {self.spoke_thickness * 1e3:g} mm deep has no room for a "
+                                 f"core with {self.spoke_wall * 1e3:g} mm walls")
+            r0 = self.hub_radius + self.spoke_wall
+            if np.radians(self.spoke_width_deg) * r0 <= 2 * self.spoke_wall * 1.05:
+                raise InputError(f"rim {self.name!r}: a {self.spoke_width_deg:g}° spoke is too narrow at its root "
+                                 f"for a core with {self.spoke_wall * 1e3:g} mm walls")
         return self
 
     @property
@@ -125,6 +149,54 @@ def _complement(intervals):
     return out
 
 
+def _spoke_centres(d: RimDesign) -> np.ndarray:
+    """Angular centres [deg] of the individual spokes (both members of a "7 × 2" pair)."""
+    centres = np.arange(d.n_spokes) * 360.0 / d.n_spokes
+    if d.spoke_pairs:
+        off = (d.spoke_width_deg + d.pair_gap_deg) / 2
+        centres = np.concatenate([centres - off, centres + off])
+    return centres
+
+
+def _core_radii(d: RimDesign) -> np.ndarray:
+    """Radial break points of a spoke's core, hub_radius + w … r_out − w, split geometrically so that on
+    each piece the side wall r·δθ (δθ = w / r at the piece's inner radius) stays ≤ WALL_RANGE[1]."""
+    w = d.spoke_wall
+    r0, r1 = d.hub_radius + w, d.well_radius - d.barrel_thickness - w
+    q = WALL_RANGE[1] / w
+    n = max(1, int(np.ceil(np.log(r1 / r0) / np.log(q) - 1e-9)))
+    return r0 * (r1 / r0) ** (np.arange(n + 1) / n)
+
+
+def spoke_cores(d: RimDesign) -> list[tuple]:
+    """The hollow spokes' cores as mesh holes ``[((r0, θ0, z0), (r1, θ1, z1)), …]``: per spoke, radial
+    pieces of the sector box shrunk by the wall ``w`` at both radial ends, in depth (z) and, at each
+    piece's inner radius, in width (its side walls thicken as r grows, within WALL_RANGE)."""
+    if not (d.n_spokes and d.spoke_wall):
+        return []
+    w = d.spoke_wall
+    zc = (d.disc_z - d.spoke_thickness / 2 + w, d.disc_z + d.spoke_thickness / 2 - w)
+    rs = _core_radii(d)
+    out = []
+    for ra, rb in zip(rs[:-1], rs[1:]):
+        width = d.spoke_width_deg - 2 * np.degrees(w / ra)
+        for a, b in _sectors(_spoke_centres(d), width):
+            out.append(((ra, a, zc[0]), (rb, b, zc[1])))
+    return out
+
+
+def spoke_walls(d: RimDesign) -> tuple[float, float]:
+    """(thinnest, thickest) wall of the hollow spokes [m]: depth and end walls are ``spoke_wall``, the side
+    walls r·δθ range over each core piece (exact geometry; cf. :data:`WALL_RANGE`)."""
+    d = d.validate()
+    if not (d.n_spokes and d.spoke_wall):
+        raise InputError(f"rim {d.name!r}: solid spokes have no walls")
+    rs = _core_radii(d)
+    w = d.spoke_wall
+    side = [w * rb / ra for ra, rb in zip(rs[:-1], rs[1:])]
+    return w, max([w] + side)
+
+
 def boxes(d: RimDesign):
     """Cylindrical boxes (region, (r0, θ0, z0), (r1, θ1, z1)) of the wheel."""
     t, Rb, Rw, W2 = d.barrel_thickness, d.bead_radius, d.well_radius, d.half_width
@@ -143,13 +215,7 @@ def boxes(d: RimDesign):
     r_out = Rw - t
     if d.n_spokes:
         zs = (d.disc_z - d.spoke_thickness / 2, d.disc_z + d.spoke_thickness / 2)
-        centres = np.arange(d.n_spokes) * 360.0 / d.n_spokes
-        if d.spoke_pairs:
-            off = (d.spoke_width_deg + d.pair_gap_deg) / 2
-            sectors = _sectors(np.concatenate([centres - off, centres + off]), d.spoke_width_deg)
-        else:
-            sectors = _sectors(centres, d.spoke_width_deg)
-        for a, b in sectors:
+        for a, b in _sectors(_spoke_centres(d), d.spoke_width_deg):
             out.append(("rim", (d.hub_radius, a, zs[0]), (r_out, b, zs[1])))
     else:
         zs = (d.disc_z - d.disc_thickness / 2, d.disc_z + d.disc_thickness / 2)
@@ -165,29 +231,87 @@ def boxes(d: RimDesign):
     return out
 
 
+def _box_volume(lo, hi) -> float:
+    return 0.5 * (hi[0] ** 2 - lo[0] ** 2) * (hi[1] - lo[1]) * (hi[2] - lo[2])
+
+
 def volume(design: RimDesign) -> float:
-    """Exact volume of the cylindrical boxes, ½(r₁² − r₀²)(θ₁ − θ₀)(z₁ − z₀) each (the FE mesh is a polygon)."""
-    return float(sum(0.5 * (b[1][0] ** 2 - b[0][0] ** 2) * (b[1][1] - b[0][1]) * (b[1][2] - b[0][2])
-                     for _, *b in boxes(design.validate())))
+    """Exact volume of the cylindrical boxes less the spoke cores, ½(r₁² − r₀²)(θ₁ − θ₀)(z₁ − z₀) each (the
+    FE mesh is a polygon)."""
+    d = design.validate()
+    return float(sum(_box_volume(*b) for _, *b in boxes(d)) - sum(_box_volume(*c) for c in spoke_cores(d)))
 
 
 def mass(design: RimDesign) -> float:
     return MATERIALS[design.material].rho * volume(design)
 
 
-def build(design: RimDesign, n_theta: int = 72, h: float = 0.02, order: int = 2) -> Substructure:
-    """The wheel as a substructure (interfaces hub, bead); ``n_theta`` elements around (at least)."""
+def patch_angles(d: RimDesign) -> tuple[float, float]:
+    """Angular positions [deg] of the flange load patches: on a spoke (or a vent hole's bridge, 0°) and
+    midway to the next."""
+    return 0.0, 180.0 / max(d.n_spokes, d.n_holes, 1)
+
+
+def patch_radius(d: RimDesign) -> float:
+    """Radius of the load patch centre: the middle of the outboard flange face (R_b − t … R_b + flange)."""
+    return d.bead_radius + (d.flange_height - d.barrel_thickness) / 2
+
+
+def _patch_refinement(d: RimDesign, patch: float, h_patch: float, angles_deg) -> list[tuple]:
+    """Mesh refinement ranges (axis, lo, hi, h_local) in (r, θ, z): h_patch under each square patch of side
+    ``patch`` (its edges become grid lines), 2·h_patch over one patch width either side, h_patch through
+    the flange's radial height and thickness."""
+    rp = patch_radius(d)
+    t, W2, Rb = d.barrel_thickness, d.half_width, d.bead_radius
+    if patch > d.flange_height + t:
+        raise InputError(f"rim {d.name!r}: a {patch * 1e3:g} mm load patch does not fit the flange face "
+                         f"({(d.flange_height + t) * 1e3:g} mm high)")
+    out = [(0, Rb - t, Rb + d.flange_height, h_patch), (0, rp - patch / 2, rp + patch / 2, h_patch),
+           (2, W2, W2 + t, h_patch)]
+    half = patch / (2 * rp)
+    for a0 in np.radians(np.asarray(angles_deg, float)):
+        for half_width, size in ((half, h_patch / rp), (3 * half, 2 * h_patch / rp)):
+            lo, hi = a0 - half_width, a0 + half_width
+            for a, b in ((lo, hi),) if lo >= 0 and hi <= TWO_PI else (((lo % TWO_PI, TWO_PI), (0.0, hi % TWO_PI))):
+                out.append((1, a, b, size))
+    return out
+
+
+def build(design: RimDesign, n_theta: int = 72, h: float = 0.02, order: int = 2, patch: float | None = PATCH_SIZE,
+          h_patch: float | None = None) -> Substructure:
+    """The wheel as a substructure (interfaces hub, bead).
+
+    Parameters
+    ----------
+    design : RimDesign
+    n_theta : int
+        Elements around the wheel (at least; spoke and core edges add grid lines).
+    h : float
+        Element size in r and z [m].
+    order : int
+        Element order (2: triquadratic hexahedra).
+    patch : float or None
+        Side [m] of the square flange load patches (:func:`flange_load`) at :func:`patch_angles`, whose
+        edges become grid lines and around which the mesh is refined; None: no refinement (a rim in a
+        system, where only the interfaces matter).
+    h_patch : float, optional
+        Element size under the patch [m]; default ``patch / 3``.
+    """
     d = design.validate()
-    md = revolved_box_union_mesh(boxes(d), (h, TWO_PI / n_theta, h))
+    # the contact annulus's edge is a grid line
+    refine = [(0, d.bore_radius, d.hub_contact_radius, h)]
+    if patch is not None:
+        refine += _patch_refinement(d, patch, h_patch or patch / 3, patch_angles(d))
+    md = revolved_box_union_mesh(boxes(d), (h, TWO_PI / n_theta, h), holes=spoke_cores(d), refine=refine)
     z0 = d.hub_face_z  # the component frame has its origin at the hub mounting face, z = wheel axis (outboard)
     md.mesh = type(md.mesh)(np.ascontiguousarray(md.mesh.p - np.array([[0.0], [0.0], [z0]])), md.mesh.t,
                             _subdomains=md.mesh._subdomains)
     model = FEModel(md, {"rim": MATERIALS[d.material]}, order=order)
     tol = 1e-7
 
-    def hub(x, y, z):
+    def hub(x, y, z):  # the contact annulus r_bore … hub_contact_radius of the mounting face
         r = np.hypot(x, y)
-        return (np.abs(z) < tol) & (r <= d.hub_radius + tol)
+        return (np.abs(z) < tol) & (r <= d.hub_contact_radius + tol)
 
     zb, W2, Rb = d.half_width - 0.02, d.half_width, d.bead_radius
 
@@ -210,31 +334,33 @@ def disc_stiffness(D: np.ndarray) -> dict[str, np.ndarray]:
     return {"axial": D[..., 8, 8], "tilting": D[..., 9, 9]}
 
 
-def flange_load(sub: Substructure, design: RimDesign, angle_deg: float, patch_deg: float = 15.0) -> np.ndarray:
-    """Consistent nodal forces of a unit total axial force spread uniformly over a ``patch_deg`` sector
-    of the outboard flange face centred at ``angle_deg`` (a point force has no mesh-converged stiffness)."""
+def flange_load(sub: Substructure, design: RimDesign, angle_deg: float, patch: float = PATCH_SIZE) -> np.ndarray:
+    """Consistent nodal forces of a unit total axial force spread uniformly over a square ``patch`` × ``patch``
+    [m] of the outboard flange face, centred at :func:`patch_radius` and ``angle_deg`` — the contact of an
+    impact-hammer tip (a point force has no mesh-converged stiffness in 3D elasticity)."""
     d = design
     zf = d.half_width + d.barrel_thickness - d.hub_face_z
-    a0 = np.radians(angle_deg)
+    a0, rp = np.radians(angle_deg), patch_radius(d)
 
     def face(x, y, z):
         dth = np.angle(np.exp(1j * (np.arctan2(y, x) - a0)))
-        return (np.abs(z - zf) < 1e-7) & (np.abs(dth) <= np.radians(patch_deg) / 2 + 1e-9)
+        return (np.abs(z - zf) < 1e-7) & (np.abs(np.hypot(x, y) - rp) <= patch / 2 + 1e-7) & \
+            (np.abs(dth) <= patch / (2 * rp) + 1e-9)
 
     try:
         f = sub.model.traction_load(face, (0.0, 0.0, 1.0))
     except InputError:
-        raise InputError(f"rim {d.name!r}: no flange facet within ±{patch_deg / 2:g}° of {angle_deg:g}°: the mesh "
-                         "is too coarse around the wheel for the load patch (raise n_theta)") from None
+        raise InputError(f"rim {d.name!r}: no flange facet inside the {patch * 1e3:g} mm patch at {angle_deg:g}°: "
+                         "build the rim with this patch (rim.build(..., patch=...))") from None
     return f / f.sum()
 
 
 def flange_stiffness(sub: Substructure, design: RimDesign, f_hz, angles_deg=None, freq_limit: float = 3000.0,
-                     patch_deg: float = 15.0):
-    """Axial dynamic stiffness [N/m] of the outboard flange with the hub held: total force over the
-    work-conjugate mean displacement of a ``patch_deg`` patch, on a spoke (0°) and midway to the next —
-    the out-of-plane disc stiffness of Table 6.1 at 0 Hz (paper D's exact load case is not in the
-    thesis text; docs/rim.md).
+                     patch: float = PATCH_SIZE):
+    """Axial dynamic stiffness [N/m] of the outboard flange with the hub's contact annulus held: total
+    force over the work-conjugate mean displacement of a square ``patch`` (:func:`flange_load`), on a
+    spoke (0°) and midway to the next — the out-of-plane disc stiffness of Table 6.1 at 0 Hz (paper D's
+    exact load case is not in the thesis text; docs/rim.md).
 
     Modal superposition of the hub-clamped modes below ``freq_limit`` plus the static residual of the
     rest (exact at 0 Hz; uniform loss factor, so the modes decouple):
@@ -248,12 +374,12 @@ def flange_stiffness(sub: Substructure, design: RimDesign, f_hz, angles_deg=None
     m = sub.model
     d = design
     if angles_deg is None:
-        angles_deg = (0.0, 180.0 / max(d.n_spokes, d.n_holes, 1))
+        angles_deg = patch_angles(d)
     free = np.setdiff1d(np.arange(m.ndof), FEModel.dofs_of(sub.interfaces[0].nodes))
     K, M = m.K[free][:, free].tocsc(), m.M[free][:, free].tocsc()
     eta = m.uniform_eta() or 0.0
     fac = factorize(K, "spd")
-    F = np.column_stack([flange_load(sub, d, a, patch_deg)[free] for a in angles_deg])
+    F = np.column_stack([flange_load(sub, d, a, patch)[free] for a in angles_deg])
     static = np.einsum("ia,ia->a", F, fac.solve(F))
     op = spla.LinearOperator(K.shape, matvec=fac.solve, dtype=float)
     lam = (2 * np.pi * freq_limit) ** 2
@@ -275,17 +401,21 @@ def flange_stiffness(sub: Substructure, design: RimDesign, f_hz, angles_deg=None
 
 
 #: generated designs for the five rims of thesis Table 6.1: geometry chosen for the table's mass (±10 %); the
-#: stiffness follows from it (docs/rim.md)
+#: stiffness follows from it (docs/rim.md). The aluminium spokes are cored cast sections (walls 6–12 mm,
+#: WALL_RANGE), the outer section (width, depth) and the wall chosen for the mass; the barrels are
+#: unchanged from the mass fit. rim1 is a pressed steel disc.
 DESIGNS = {
     "rim1": RimDesign("rim1", "steel", barrel_thickness=0.0023, n_spokes=0, disc_thickness=0.0042,
                       hub_thickness=0.0042, hub_radius=0.085, disc_z=0.040, n_holes=8, hole_width_deg=16.0,
                       hole_r=(0.115, 0.150)),
-    "rim2": RimDesign("rim2", barrel_thickness=0.0062, spoke_width_deg=13.0, spoke_thickness=0.020),
-    "rim3": RimDesign("rim3", barrel_thickness=0.0076, spoke_width_deg=20.0, spoke_thickness=0.032,
-                      hub_thickness=0.026),
-    "rim4": RimDesign("rim4", barrel_thickness=0.0072, spoke_pairs=True, spoke_width_deg=9.0, pair_gap_deg=5.0,
-                      spoke_thickness=0.028),
-    "rim5": RimDesign("rim5", n_spokes=10, barrel_thickness=0.0062, spoke_width_deg=9.0, spoke_thickness=0.021),
+    "rim2": RimDesign("rim2", barrel_thickness=0.0062, spoke_width_deg=16.0, spoke_thickness=0.026,
+                      spoke_wall=0.006),
+    "rim3": RimDesign("rim3", barrel_thickness=0.0076, spoke_width_deg=24.0, spoke_thickness=0.034,
+                      spoke_wall=0.008, hub_thickness=0.026),
+    "rim4": RimDesign("rim4", barrel_thickness=0.0072, spoke_pairs=True, spoke_width_deg=12.0, pair_gap_deg=5.0,
+                      spoke_thickness=0.026, spoke_wall=0.006),
+    "rim5": RimDesign("rim5", n_spokes=10, barrel_thickness=0.0062, spoke_width_deg=12.0, spoke_thickness=0.024,
+                      spoke_wall=0.006),
 }
 
 
@@ -299,4 +429,4 @@ def make(parameters: dict, name: str = "rim"):
     """A shipped rim design (``rim`` = rim1 … rim5), CB-UCI reduced (modes below ``freq_limit``)."""
     p = take(parameters, PARAMETERS, f"component {name!r}")
     d = design(p["rim"])
-    return reduce_uci(build(d, n_theta=int(p["n_theta"]), h=p["mesh_size"]), p["freq_limit"], name)
+    return reduce_uci(build(d, n_theta=int(p["n_theta"]), h=p["mesh_size"], patch=None), p["freq_limit"], name)

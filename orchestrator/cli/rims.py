@@ -13,7 +13,10 @@ def add_parser(sub) -> None:
     p.add_argument("--df", type=float, default=2.0)
     p.add_argument("--n-theta", type=int, default=36, help="elements around the wheel (default 36)")
     p.add_argument("--mesh-size", type=float, default=0.02, help="element size in r and z [m] (default 0.02)")
+    p.add_argument("--patch", type=float, help="side of the square flange load patch [m] (default 0.015: an "
+                   "impact-hammer tip)")
+    p.add_argument("--patch-mesh", type=float, help="element size under the load patch [m] (default patch / 3)")
     p.add_argument("--system", help="also run this system (e.g. rim_suspension) once per rim: power into the car")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=lambda a: run_study(a.out, a.rims, a.spl, a.fmin, a.fmax, a.df, a.n_theta, a.mesh_size,
-                                            a.system, not a.no_progress))
+                                            a.system, not a.no_progress, a.patch, a.patch_mesh))

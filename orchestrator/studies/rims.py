@@ -64,11 +64,27 @@ def read_spl(path, rims) -> dict[str, dict[str, float]]:
     return out
 
 
+def ranks(values) -> list[int]:
+    """1-based rank of each value, 1 = the smallest."""
+    order = np.argsort(np.asarray(values, float), kind="stable")
+    out = np.empty(len(order), int)
+    out[order] = np.arange(1, len(order) + 1)
+    return out.tolist()
+
+
 def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, fmax: float = 300.0, df: float = 2.0,
               n_theta: int = 36, mesh_size: float = 0.02, system: str | None = None,
-              progress: bool = True) -> list[str]:
+              progress: bool = True, patch: float | None = None, patch_mesh: float | None = None) -> list[str]:
     """``uci rim-study``: rims.csv, rim_dynamic_stiffness.csv/.png, the Eq 6.1 correlation with ``spl`` and
-    the power into the car per rim for ``system``; returns the report lines."""
+    the power into the car per rim for ``system``; returns the report lines.
+
+    Parameters
+    ----------
+    patch : float, optional
+        Side of the square flange load patch [m] (default :data:`components.parts.rim.PATCH_SIZE`).
+    patch_mesh : float, optional
+        Element size under the patch [m] (default ``patch / 3``).
+    """
     from tqdm import tqdm
 
     from components.parts import rim
@@ -76,20 +92,26 @@ def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, f
     names = list(rims or rim.DESIGNS)
     for n in names:
         rim.design(n)
+    patch = rim.PATCH_SIZE if patch is None else patch
+    if not patch > 0 or (patch_mesh is not None and not patch_mesh > 0):
+        raise InputError("--patch and --patch-mesh must be > 0")
     spl_data = read_spl(spl, names) if spl else None
     f = frequency_grid(fmin, fmax, df, "--fmin/--fmax/--df")
     prepare_output_folder(out)
     rows, dyn = [], {}
     for n in tqdm(names, desc="rims", unit="rim", disable=not progress):
         d = rim.design(n)
-        sub = rim.build(d, n_theta=n_theta, h=mesh_size)
-        k = rim.flange_stiffness(sub, d, np.concatenate([[0.0], f]))
+        sub = rim.build(d, n_theta=n_theta, h=mesh_size, patch=patch, h_patch=patch_mesh)
+        k = rim.flange_stiffness(sub, d, np.concatenate([[0.0], f]), patch=patch)
         k0 = float(np.mean(k[0].real))
         dyn[n] = np.abs(k[1:]).mean(axis=1)
         label, m_tab, k_tab = TABLE_6_1[n]
         rows.append([n, sub.model.mass(), k0 / 1e3, m_tab, k_tab, label, d.material])
+    for r, rk, rt in zip(rows, ranks([r[2] for r in rows]), ranks([r[4] for r in rows])):
+        r += [rk, rt]
     write_csv(f"{out}/rims.csv", ["rim", "mass_kg", "static_stiffness_kn_per_m", "table_mass_kg",
-                                  "table_static_stiffness_kn_per_m", "description", "material"], rows)
+                                  "table_static_stiffness_kn_per_m", "description", "material",
+                                  "stiffness_rank", "table_stiffness_rank"], rows)
     write_csv(f"{out}/rim_dynamic_stiffness.csv", ["frequency_hz"] + [f"{n}_kn_per_m" for n in names],
               np.column_stack([f] + [dyn[n] / 1e3 for n in names]).tolist())
     plt = _plt()
@@ -109,9 +131,14 @@ def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, f
         files += correlate(out, rows, spl_data)
     if system:
         files += power_per_rim(out, system, names)
-    lines = [f"wrote {out}/: {', '.join(files)}"]
+    lines = [f"wrote {out}/: {', '.join(files)}",
+             f"  load patch {patch * 1e3:g} mm square, {(patch_mesh or patch / 3) * 1e3:g} mm elements under it; "
+             "hub held on its contact annulus"]
     for r in rows:
-        lines.append(f"  {r[0]}: {r[1]:.2f} kg (table {r[3]:g}), static stiffness {r[2]:.0f} kN/m (table {r[4]:g})")
+        lines.append(f"  {r[0]}: {r[1]:.2f} kg (table {r[3]:g}, {(r[1] / r[3] - 1) * 100:+.1f} %), static stiffness "
+                     f"{r[2]:.0f} kN/m (table {r[4]:g}, ×{r[2] / r[4]:.2f}), rank {r[7]} (table {r[8]})")
+    by_k = lambda i: " < ".join(r[0] for r in sorted(rows, key=lambda r: r[i]))  # noqa: E731
+    lines.append(f"  stiffness ranking: {by_k(2)} (table: {by_k(4)})")
     return lines
 
 
