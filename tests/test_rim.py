@@ -29,7 +29,8 @@ def test_table_6_1_masses():
     assert rim.DESIGNS["rim1"].material == "steel" and rim.DESIGNS["rim1"].n_spokes == 0
     assert [rim.DESIGNS[n].n_spokes for n in ("rim2", "rim3", "rim4", "rim5")] == [7, 7, 7, 10]
     assert rim.DESIGNS["rim4"].spoke_pairs
-    assert rim.mass(rim.design("rim2", spoke_wall=0.0)) > rim.mass(rim.DESIGNS["rim2"]) + 0.3  # the cores are real (0.39 kg)
+    solid = rim.design("rim2", spoke_wall=0.0)
+    assert rim.mass(solid) > rim.mass(rim.DESIGNS["rim2"]) + 0.3  # the cores are real (0.39 kg)
 
 
 def test_hollow_spoke_walls_are_cast_walls():
@@ -46,7 +47,8 @@ def test_hollow_spoke_walls_are_cast_walls():
         for (r0, _, z0), (r1, _, z1) in cores:  # depth and radial end walls
             assert np.isclose(z0 - (d.disc_z - d.spoke_thickness / 2), d.spoke_wall)
             assert np.isclose(d.disc_z + d.spoke_thickness / 2 - z1, d.spoke_wall)
-            assert r0 >= d.hub_radius + d.spoke_wall - 1e-12 and r1 <= d.well_radius - d.barrel_thickness - d.spoke_wall + 1e-12
+            assert r0 >= d.hub_radius + d.spoke_wall - 1e-12
+            assert r1 <= d.well_radius - d.barrel_thickness - d.spoke_wall + 1e-12
     for bad in (dict(spoke_wall=0.004), dict(spoke_wall=0.013), dict(spoke_thickness=0.011),
                 dict(spoke_width_deg=8.0)):
         with pytest.raises(InputError):
