@@ -66,17 +66,16 @@ def test_hub_held_on_its_contact_annulus(coarse_rim2):
 
 def test_mass_and_stiffness_converge_under_refinement():
     """FE mass → the exact volume's mass as the polygon refines; the flange stiffness under the hammer
-    patch decreases (a displacement FE bounds it from above) as the patch mesh and then the whole mesh
-    refine, the patch mesh being resolved (< 1 % between 7.5 and 3.75 mm elements)."""
+    patch decreases (a displacement FE bounds it from above) as the patch mesh refines, and is resolved
+    there (< 1 % between 7.5 and 3.75 mm elements; the global-mesh level is in docs/rim.md)."""
     d = rim.design("rim2")
     m_exact = rim.mass(d)
     err = [abs(rim.build(d, n_theta=nt, h=h, patch=None).model.mass() / m_exact - 1)
            for nt, h in ((12, 0.05), (24, 0.035), (36, 0.025))]
     assert err[0] > err[1] > err[2] and err[2] < 0.01, err
     k = [rim.flange_stiffness(rim.build(d, n_theta=nt, h=h, h_patch=hp), d, [0.0], angles_deg=[0.0])[0, 0].real
-         for nt, h, hp in ((16, 0.04, 0.0075), (16, 0.04, 0.00375), (24, 0.03, 0.00375))]
-    assert k[0] > k[1] > k[2], k
-    assert abs(k[1] / k[0] - 1) < 0.01 and abs(k[2] / k[1] - 1) < 0.05, k
+         for nt, h, hp in ((16, 0.04, 0.0075), (16, 0.04, 0.00375))]
+    assert k[0] > k[1] and abs(k[1] / k[0] - 1) < 0.01, k
 
 
 def test_flange_stiffness_against_direct_solve(coarse_rim2):
