@@ -207,3 +207,16 @@ def test_tyre_is_its_closed_form():
     assert np.allclose(T, -np.eye(6)[2])
     with pytest.raises(InputError):
         tyre(k_radial=0.0)
+
+
+def test_rim_study_validates_its_arguments_first(tmp_path):
+    """A missing system or a bad mesh argument is refused before any rim is computed; nothing written."""
+    import subprocess
+    import sys
+
+    for args, match in ((["--system", "nosuch"], "system 'nosuch': no such file"),
+                        (["--n-theta", "0"], "--n-theta 0: give a whole number")):
+        out = tmp_path / "r"
+        proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "rim-study", "--out", str(out)] + args,
+                              capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 2 and match in proc.stderr and not out.exists(), proc.stderr

@@ -95,8 +95,18 @@ def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, f
     patch = rim.PATCH_SIZE if patch is None else patch
     if not patch > 0 or (patch_mesh is not None and not patch_mesh > 0):
         raise InputError("--patch and --patch-mesh must be > 0")
+    if isinstance(n_theta, bool) or not isinstance(n_theta, int) or n_theta < 8:
+        raise InputError(f"--n-theta {n_theta!r}: give a whole number of elements around the wheel ≥ 8")
+    if not (np.isfinite(mesh_size) and mesh_size > 0):
+        raise InputError(f"--mesh-size {mesh_size!r}: give an element size > 0 [m]")
     spl_data = read_spl(spl, names) if spl else None
     f = frequency_grid(fmin, fmax, df, "--fmin/--fmax/--df")
+    if system:  # every argument and referenced file is checked before the first rim is computed
+        from ..system import load_system
+
+        spec = load_system(system)
+        if "rim" not in spec.components or spec.components["rim"].kind != "rim":
+            raise InputError(f"--system {system}: the system needs a built-in component named 'rim'")
     prepare_output_folder(out)
     rows, dyn = [], {}
     for n in tqdm(names, desc="rims", unit="rim", disable=not progress):
