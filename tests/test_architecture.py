@@ -94,7 +94,7 @@ def test_cli_modules_only_parse_and_call_the_engine(graph):
         tree = ast.parse(open(importlib.util.find_spec(m).origin, encoding="utf-8").read())
         modules = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and not n.level}
         modules |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
-        assert modules <= {"argparse", "sys", "warnings", "__future__", "components.errors"}, (m, modules)
+        assert modules <= {"argparse", "re", "sys", "warnings", "__future__", "components.errors"}, (m, modules)
         assert all(d.startswith("orchestrator") or d == "components.errors" for d in deps), (m, deps)
 
 
