@@ -1,7 +1,5 @@
 """``uci cms-study``: direct FE vs classic CB vs CB-UCI on the test structure (thesis Figs 4.3, 4.4)."""
-from components.parts.cross_structure import LAYOUTS
-
-from ..studies.cms import run_study
+from ..studies.cms import LAYOUTS, run_study
 from . import options
 
 

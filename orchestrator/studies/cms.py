@@ -35,6 +35,8 @@ from components.parts import cross_structure as ts
 from components.reduction import craig_bampton, frequency_response
 
 from ..io import atomic_path, prepare_output_folder, save_figure, write_csv
+
+LAYOUTS = ts.LAYOUTS  # where the blocks bond onto the arms: "end" faces or "side" (upper) faces
 from ..plotting import pyplot
 
 BANDS = {"low": (0.0, 100.0), "mid": (100.0, 600.0), "high": (600.0, 1000.0)}
