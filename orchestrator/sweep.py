@@ -188,6 +188,19 @@ def run_points(model, points: list[dict], out: str, scheduler: str | None = None
     return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
 
 
+#: units of the parameters a sweep can vary, by the last part of the name (column-name suffixes)
+PARAMETER_UNITS = {"x": "m", "y": "m", "z": "m", "angle_x": "deg", "angle_y": "deg", "angle_z": "deg",
+                   "G0": "Pa", "Ginf": "Pa", "G": "Pa", "bulk": "Pa", "tau": "s", "rho": "kg_per_m3",
+                   "alpha": "1", "eta": "1", "loss_scale": "1", "nu": "1"}
+
+
+def parameter_column(comp: str, param: str) -> str:
+    """``COMPONENT.PARAM_UNIT`` (``bushing2.angle_z_deg``, ``bushing1.rubber.G0_Pa``); ``_1`` is
+    dimensionless; a parameter of unknown unit (an FMU's own) keeps its bare name."""
+    unit = PARAMETER_UNITS.get(param.rsplit(".", 1)[-1])
+    return f"{comp}.{param}_{unit}" if unit else f"{comp}.{param}"
+
+
 def write_outputs(out, model, varies, points, res) -> list[str]:
     """sweep.csv (long form), sweep.h5 and sweep.png of :func:`run_points`' results."""
     import h5py
@@ -199,7 +212,7 @@ def write_outputs(out, model, varies, points, res) -> list[str]:
     f = model.f_hz
     loads = [ld.name for ld in model.spec.loads]
     paths = [p[1] for p in model.paths]
-    names = [f"{c}.{p}" for c, p, _ in varies]
+    names = [parameter_column(c, p) for c, p, _ in varies]
     vals = np.array([[pt[(c, p)] for c, p, _ in varies] for pt in points])
     with atomic_path(f"{out}/sweep.csv") as tmp:
         with open(tmp, "w") as fh:
@@ -221,14 +234,28 @@ def write_outputs(out, model, varies, points, res) -> list[str]:
     fig, axes = plt.subplots(2, len(loads), figsize=(6.5 * len(loads), 8), squeeze=False)
     for li, load in enumerate(loads):
         ax = axes[0, li]
-        ax.semilogy(f, res["power_total"][:, :, li].T, lw=0.5, alpha=0.6)
+        import matplotlib as mpl
+
+        lo, hi = float(vals[:, 0].min()), float(vals[:, 0].max())
+        norm = mpl.colors.Normalize(lo, hi if hi > lo else lo + 1.0)
+        for k in range(len(points)):  # coloured by the first varied parameter
+            ax.semilogy(f, res["power_total"][k, :, li], lw=0.5, alpha=0.6, color=mpl.cm.viridis(norm(vals[k, 0])))
+        fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=ax, label=names[0])
         ax.set_title(f"power into {model.spec.receiver}, load {load}: {len(points)} points")
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel("power [W]")
         ax.grid(True, which="both", alpha=0.3)
         ax2 = axes[1, li]
         band = np.trapezoid(res["power_total"][:, :, li], f, axis=1)
-        ax2.semilogy(vals[:, 0], band, "o-", ms=3)
+        groups = {}  # one line per combination of the other varied parameters
+        for k in range(len(points)):
+            groups.setdefault(tuple(vals[k, 1:]), []).append(k)
+        for key, ks in groups.items():
+            ks = sorted(ks, key=lambda k: vals[k, 0])
+            label = ", ".join(f"{n} = {v:g}" for n, v in zip(names[1:], key)) or None
+            ax2.semilogy(vals[ks, 0], band[ks], "o-", ms=3, label=label)
+        if len(groups) > 1:
+            ax2.legend(fontsize=7)
         ax2.set_xlabel(names[0])
         ax2.set_ylabel(f"∫ P df over {f[0]:g}–{f[-1]:g} Hz [W·Hz]")
         ax2.grid(True, which="both", alpha=0.3)

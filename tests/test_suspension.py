@@ -471,6 +471,21 @@ def test_binary_system_file_is_refused(tmp_path):
     assert proc.returncode == 2 and "not valid TOML: not UTF-8" in proc.stderr and "Traceback" not in proc.stderr
 
 
+def test_sweep_outputs_carry_units(system_file, tmp_path):
+    """sweep.csv names each varied parameter with its unit; sweep.h5 and sweep.png are written."""
+    from orchestrator.sweep import parameter_column, run_sweep
+
+    assert parameter_column("bushing2", "angle_z") == "bushing2.angle_z_deg"
+    assert parameter_column("bushing1", "rubber.G0") == "bushing1.rubber.G0_Pa"
+    assert parameter_column("car", "loss_scale") == "car.loss_scale_1"
+    run_sweep(str(system_file), ["bushing2.angle_z=0:30:30", "bushing1.rubber.G0=0.4e6:0.6e6:0.2e6"],
+              str(tmp_path / "s"), workers=1, progress=False)
+    with open(tmp_path / "s" / "sweep.csv") as fh:
+        header = fh.readline().strip().split(",")
+    assert header[:4] == ["bushing2.angle_z_deg", "bushing1.rubber.G0_Pa", "load", "frequency_hz"]
+    assert (tmp_path / "s" / "sweep.png").stat().st_size > 10_000
+
+
 def test_bad_sweep_arguments(model):
     from orchestrator.sweep import grid, parse_vary
 
