@@ -137,16 +137,20 @@ class System:
                 continue
             lo, hi = float(vr[0]), float(vr[1])
             if f1 > hi * (1 + 1e-9) or f0 < lo * (1 - 1e-9) - 1e-12:
-                msg = (f"component {name!r} ({self.spec.components[name].source}) is declared valid over "
-                       f"{lo:g}–{hi:g} Hz; the system asks for {f0:g}–{f1:g} Hz")
-                if self.spec.strict:
-                    raise InputError(msg)
-                import warnings
+                self._flag(f"component {name!r} ({self.spec.components[name].source}) is declared valid over "
+                           f"{lo:g}–{hi:g} Hz; the system asks for {f0:g}–{f1:g} Hz",
+                           ": results outside that range are not trustworthy (re-reduce the component with a "
+                           "higher freq_limit)")
 
-                from components.errors import UCIWarning
+    def _flag(self, msg: str, consequence: str) -> None:
+        """A suspicious input: an :class:`InputError` when the system is ``strict``, else a UCIWarning."""
+        if self.spec.strict:
+            raise InputError(msg)
+        import warnings
 
-                warnings.warn(msg + ": results outside that range are not trustworthy (re-reduce the component "
-                              "with a higher freq_limit)", UCIWarning, stacklevel=2)
+        from components.errors import UCIWarning
+
+        warnings.warn(msg + consequence, UCIWarning, stacklevel=3)
 
     def _check(self, name, D, T):
         """Every route into a component (built-in, FMU, file, table) gets the same checks of its data: finite
@@ -162,16 +166,9 @@ class System:
             bad = values > 1e-6
             if bad.any():
                 k = int(np.argmax(values))
-                msg = (f"component {name!r} ({src}): D(ω) is {what} at {int(bad.sum())} of {len(values)} lines, "
-                       f"worst {values[k]:.3g} at {self.f_hz[k]:g} Hz")
-                if self.spec.strict:
-                    raise InputError(msg)
-                import warnings
-
-                from components.errors import UCIWarning
-
-                warnings.warn(msg + "; results may be wrong (strict = true in the system file or --strict "
-                              "makes this an error)", UCIWarning, stacklevel=2)
+                self._flag(f"component {name!r} ({src}): D(ω) is {what} at {int(bad.sum())} of {len(values)} "
+                           f"lines, worst {values[k]:.3g} at {self.f_hz[k]:g} Hz",
+                           "; results may be wrong (strict = true in the system file or --strict makes this an error)")
 
     def _check_finite(self, name, D, T):
         for label, X in (("D", D), ("T", T)):

@@ -32,8 +32,7 @@ def take(given: dict, defaults: dict, where: str, hint: str | None = None) -> di
         d = defaults[k]
         if isinstance(d, bool) or not isinstance(d, (int, float)) or d is REQUIRED:
             continue
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v or v in (float("inf"), float("-inf")):
-            raise InputError(f"{where}: parameter {k} = {v!r} must be a finite number (default {d!r})")
+        number(v, k, where, positive=False)
         if isinstance(d, int) and float(v) != int(v):
             raise InputError(f"{where}: parameter {k} = {v!r} must be a whole number (default {d!r})")
     return out
