@@ -1,4 +1,4 @@
-"""Partner reduced matrices (.npz, MatrixMarket, Nastran OP4) with a row → interface-DOF map."""
+"""Partner reduced matrices (.npz, MatrixMarket, Nastran OP4 and DMIG) with a row → interface-DOF map."""
 import numpy as np
 import pytest
 
@@ -56,15 +56,43 @@ def test_matrix_market_route(partner_matrices, tmp_path):
     _check(block, comp)
 
 
-def test_op4_route_written_with_pynastran(partner_matrices, tmp_path):
-    op4 = pytest.importorskip("pyNastran.op4.op4")
+def test_op4_route_ascii_and_binary(partner_matrices, tmp_path):
+    op4 = pytest.importorskip("pyyeti.nastran.op4")
     block, K, M, Ke, rows = partner_matrices
-    op4.OP4().write_op4(str(tmp_path / "p.op4"), {"KAA": (2, K), "MAA": (2, M), "K4AA": (2, Ke)},
-                        precision="double", is_binary=False)  # binary: pyNastran 1.4.1 + numpy 2 cannot read its own
-    comp = from_op4(tmp_path / "p.op4", "partner", interface_metadata(block.interfaces), K_eta="K4AA", interface_rows=rows)
-    _check(block, comp)
+    for binary in (False, True):
+        path = tmp_path / f"p{int(binary)}.op4"
+        op4.write(str(path), {"KAA": K, "MAA": M, "K4AA": Ke}, binary=binary)
+        comp = from_op4(path, "partner", interface_metadata(block.interfaces), K_eta="K4AA", interface_rows=rows)
+        _check(block, comp)
     with pytest.raises(InputError, match="no matrix 'BAA'"):
-        from_op4(tmp_path / "p.op4", "partner", interface_metadata(block.interfaces), K="BAA")
+        from_op4(path, "partner", interface_metadata(block.interfaces), K="BAA")
+    (tmp_path / "bad.op4").write_bytes(b"\x00\x01 not an op4 file")
+    with pytest.raises(InputError, match="bad.op4: cannot read OP4"):
+        from_op4(tmp_path / "bad.op4", "partner", interface_metadata(block.interfaces))
+
+
+def test_op4_written_by_an_independent_writer():
+    """tests/fixtures/op4/partner_pynastran.op4 was written by pyNastran 1.4.1 (ASCII, double) from
+    the matrices rebuilt here; read through our route it gives the same component as the arrays."""
+    pytest.importorskip("pyyeti.nastran.op4")
+    from pathlib import Path
+
+    from components.contract import Interface
+    from components.reduction.dense import from_matrices
+
+    rng = np.random.default_rng(42)
+    n = 10
+    A = rng.normal(size=(n, n))
+    K = A @ A.T + n * np.eye(n)
+    B = rng.normal(size=(n, n))
+    M = 1e-3 * (B @ B.T + n * np.eye(n))
+    ifaces = interface_metadata([Interface("a", np.zeros(3))])
+    ref = from_matrices("ref", K, M, ifaces, K_eta=0.05 * K)
+    comp = from_op4(Path(__file__).parent / "fixtures" / "op4" / "partner_pynastran.op4", "partner", ifaces,
+                    K_eta="K4AA")
+    D0, _ = ref.dynamic_stiffness(F)
+    D1, _ = comp.dynamic_stiffness(F)
+    assert np.abs(D1 - D0).max() <= 1e-14 * np.abs(D0).max()
 
 
 def test_worked_partner_example(tmp_path, monkeypatch):

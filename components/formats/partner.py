@@ -54,38 +54,37 @@ def from_matrix_market(K_path, M_path, name: str, interfaces, K_eta_path=None, e
 
 
 def from_op4(path, name: str, interfaces, K="KAA", M="MAA", K_eta=None, eta=None, interface_rows=None):
-    """Nastran OP4 (through pyNastran) with matrices named ``K``, ``M`` (and ``K_eta``, e.g. K4AA)."""
+    """Nastran OP4, ASCII or binary (read with pyyeti), with matrices named ``K``, ``M`` (and
+    ``K_eta``, e.g. K4AA); names are matched without regard to case."""
     try:
-        from pyNastran.op4.op4 import read_op4
+        from pyyeti.nastran import op4
     except ImportError:
-        raise InputError("reading OP4 needs pyNastran: pip install --no-deps pyNastran cpylog "
-                         "(its metadata pins numpy < 2; the OP4 reader works with numpy 2)") from None
+        raise InputError("reading OP4 needs pyyeti: pip install 'uci-nvh[nastran]'") from None
     path = os.fspath(path)
     if not os.path.exists(path):
         raise InputError(f"{path}: OP4 file not found")
     try:
-        mats = read_op4(path)
-    except Exception as exc:  # noqa: BLE001  (pyNastran raises many types)
+        mats = {k.upper(): v for k, v in op4.read(path, sparse=False).items()}
+    except Exception as exc:  # noqa: BLE001  (the reader raises many types on a damaged file)
         raise InputError(f"{path}: cannot read OP4: {exc}") from None
     get = {}
     for label, key in (("K", K), ("M", M), ("K_eta", K_eta)):
         if key is None:
             continue
-        if key not in mats:
+        if key.upper() not in mats:
             raise InputError(f"{path}: no matrix {key!r} (has {sorted(mats)})")
-        get[label] = _dense(mats[key].data)
+        get[label] = _dense(mats[key.upper()])
     return from_matrices(name, get["K"], get["M"], interfaces, K_eta=get.get("K_eta"), eta=eta,
                          interface_rows=interface_rows)
 
 
 def from_dmig(path, name: str, interfaces, interface_dofs, K="KAAX", M="MAAX", K_eta=None, eta=None):
-    """Nastran DMIG matrices in a bulk/punch file (read with pyyeti; pyNastran 1.4.1's BDF reader
-    does not run under numpy 2). ``interface_dofs`` lists the (grid, component) of each of the 6n
+    """Nastran DMIG matrices in a bulk/punch file (read with pyyeti). ``interface_dofs`` lists the (grid, component) of each of the 6n
     interface DOFs in [ux, uy, uz, rx, ry, rz] order per interface; the other DOFs are internal."""
     try:
         from pyyeti.nastran import bulk
     except ImportError:
-        raise InputError("reading DMIG needs pyyeti (pip install pyyeti)") from None
+        raise InputError("reading DMIG needs pyyeti: pip install 'uci-nvh[nastran]'") from None
     path = os.fspath(path)
     if not os.path.exists(path):
         raise InputError(f"{path}: DMIG file not found")
