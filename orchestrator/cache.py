@@ -9,6 +9,7 @@ never serves a stale reduction.
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import importlib.util
 import json
@@ -28,7 +29,14 @@ def cache_dir() -> str | None:
 
 def import_statements(path: str, module: str, is_package: bool) -> list[tuple[str, list[str]]]:
     """Every import in the source file ``path`` of ``module`` (lazy ones too), as (absolute name, [names
-    it imports from there]): ``import a.b`` → ("a.b", []), ``from ..x import y`` → ("pkg.x", ["pkg.x.y"])."""
+    it imports from there]): ``import a.b`` → ("a.b", []), ``from ..x import y`` → ("pkg.x", ["pkg.x.y"]).
+    Parsed once per file version (path, size, modification time) in a process."""
+    st = os.stat(path)
+    return _import_statements(path, st.st_size, st.st_mtime_ns, module, is_package)
+
+
+@functools.lru_cache(maxsize=1024)
+def _import_statements(path: str, size: int, mtime_ns: int, module: str, is_package: bool):
     with open(path, "rb") as fh:
         tree = ast.parse(fh.read(), path)
     package = module if is_package else module.rpartition(".")[0]

@@ -7,10 +7,11 @@ import tempfile
 
 from components.errors import InputError
 
-from .io import prepare_output_folder
+from .io import all_or_nothing, prepare_output_folder
 from .registry import make_builtin, shipped_parts
 
 
+@all_or_nothing
 def build_fmus(names=None, out: str = ".", quick: bool = False, progress: bool = True, native: bool = False) -> list[str]:
     """``uci build [NAME ...]``: FMUs of shipped parts (default: all of :func:`shipped_parts`); ``native``:
     the C kind."""
@@ -32,6 +33,7 @@ def build_fmus(names=None, out: str = ".", quick: bool = False, progress: bool =
     return lines
 
 
+@all_or_nothing
 def build_system_fmus(system: str, names=None, out: str = ".", progress: bool = True, native: bool = False) -> list[str]:
     """``uci build --system S``: one FMU per built-in component instance of a system (bushing1.fmu, …)."""
     from tqdm import tqdm
@@ -96,6 +98,7 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
     return [f"wrote {out} ({len(fmus)} FMUs; uci run {out} runs it)"]
 
 
+@all_or_nothing
 def main_job(out: str, progress: bool = True) -> list[str]:
     """``uci main``: build the suspension's FMUs, run the system through them, then the orientation study."""
     from .results import run_system

@@ -1,11 +1,16 @@
 """Result files and user ranges: output folders, CSV and PNG written atomically
 (:func:`components.formats.atomic_path`: a temporary sibling renamed into place, so an interrupted or
-failed run never leaves a partial file behind), and the one grid rule of every START:STOP:STEP input."""
+failed run never leaves a partial file behind), a command's outputs published all together
+(:func:`all_or_nothing`), and the one grid rule of every START:STOP:STEP input."""
 from __future__ import annotations
 
+import functools
+import inspect
 import os
+import shutil
+import tempfile
 
-from components.formats.atomic import atomic_path  # noqa: F401  (re-exported for the engine's writers)
+from components.formats.atomic import atomic_path, current_umask  # noqa: F401  (atomic_path: re-exported)
 
 
 def prepare_output_folder(path) -> str:
@@ -20,6 +25,101 @@ def prepare_output_folder(path) -> str:
     if not os.access(path, os.W_OK):
         raise InputError(f"output folder {path!r} is not writable")
     return path
+
+
+#: name prefix of the staging folder a command writes into inside its ``--out``
+STAGE_PREFIX = ".uci-partial-"
+
+
+def final_path(path) -> str:
+    """Where ``path`` ends up once every staging folder around it is published: the path with its
+    staging components removed. Checkpoints are written there directly, so an interrupt keeps them."""
+    parts = os.path.normpath(os.fspath(path)).split(os.sep)
+    return os.sep.join(p for p in parts if not p.startswith(STAGE_PREFIX)) or os.sep
+
+
+def _publish(stage: str, out: str) -> None:
+    """Move everything in ``stage`` into ``out`` (renames on one file system), replacing older results."""
+    for name in sorted(os.listdir(stage)):
+        src, dst = os.path.join(stage, name), os.path.join(out, name)
+        if os.path.isdir(src) and not os.path.islink(src):
+            if os.path.isdir(dst) and not os.path.islink(dst):
+                _publish(src, dst)
+                continue
+            if os.path.lexists(dst):
+                os.remove(dst)
+        elif os.path.isdir(dst) and not os.path.islink(dst):
+            shutil.rmtree(dst)
+        os.replace(src, dst)
+
+
+def _remove_stale_stages(out: str) -> None:
+    """Staging folders left by a process that was killed (``kill -9``, power loss): the name carries
+    the writer's pid; a folder whose process is gone is removed."""
+    for name in os.listdir(out):
+        if not name.startswith(STAGE_PREFIX):
+            continue
+        try:
+            pid = int(name[len(STAGE_PREFIX):].split("-", 1)[0])
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            shutil.rmtree(os.path.join(out, name), ignore_errors=True)
+        except (ValueError, PermissionError):
+            pass  # not ours to judge
+
+
+def all_or_nothing(func):
+    """Decorator for a command's engine function with an ``out`` folder argument: the function writes
+    into a staging folder ``out/.uci-partial-*`` and everything is moved into ``out`` only when it
+    returns. A failure or an interrupt (Ctrl-C) removes the staging folder, so ``out`` keeps exactly
+    what it held before (and an ``out`` this call created is removed again when it is left empty);
+    checkpoints written to :func:`final_path` survive. A staging folder left by a killed process is
+    removed by the next command writing to the same ``out``. The returned report lines name ``out``,
+    not the staging folder.
+
+    Examples
+    --------
+    >>> @all_or_nothing
+    ... def study(n, out):
+    ...     write_csv(f"{out}/table.csv", ["k"], [[k] for k in range(n)])
+    ...     return [f"wrote {out}/table.csv"]
+    """
+    sig = inspect.signature(func)
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        from components.errors import UCIError
+
+        bound = sig.bind(*args, **kwargs)
+        bound.apply_defaults()
+        if not bound.arguments.get("out"):
+            return func(*bound.args, **bound.kwargs)
+        out = os.fspath(bound.arguments["out"])
+        created = not os.path.isdir(out)
+        prepare_output_folder(out)
+        _remove_stale_stages(out)
+        stage = tempfile.mkdtemp(prefix=f"{STAGE_PREFIX}{os.getpid()}-", dir=out)
+        os.chmod(stage, 0o777 & ~current_umask())
+        bound.arguments["out"] = stage
+        done = False
+        try:
+            lines = list(func(*bound.args, **bound.kwargs))
+            _publish(stage, out)
+            done = True
+        except UCIError as exc:
+            if stage in str(exc):
+                exc.args = (str(exc).replace(stage, out),) + exc.args[1:]
+            raise
+        finally:
+            shutil.rmtree(stage, ignore_errors=True)
+            if created and not done:
+                try:
+                    os.rmdir(out)
+                except OSError:
+                    pass  # not empty: it holds checkpoints (or someone else's files)
+        return [str(line).replace(stage, out) for line in lines]
+
+    return wrapper
 
 
 def write_csv(path, header: list[str], rows) -> None:

@@ -9,7 +9,7 @@ import numpy as np
 
 from components.contract import DOF_NAMES
 
-from .io import atomic_path, prepare_output_folder, save_figure, write_csv
+from .io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
 from .plotting import pyplot
 
 
@@ -105,6 +105,7 @@ def negative_power(res) -> list[str]:
     return out
 
 
+@all_or_nothing
 def run_system(system: str, out: str, fmu_dir: str | None = None, progress: bool = True,
                strict: bool = False) -> list[str]:
     """``uci run``: evaluate a system (file or shipped name) and write its result files; returns the

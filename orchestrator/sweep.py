@@ -23,7 +23,7 @@ import numpy as np
 from components.coupling import PLACEMENT_PARAMS
 from components.errors import InputError
 
-from .io import atomic_path, parse_range
+from .io import all_or_nothing, atomic_path, final_path, parse_range
 
 
 def parse_vary(text: str) -> tuple[str, str, np.ndarray]:
@@ -132,7 +132,7 @@ def run_points(model, points: list[dict], out: str, scheduler: str | None = None
     if not points:
         raise InputError("sweep: no points to evaluate")
     model.evaluate()  # fail fast (singular system, bad data) before any worker starts
-    folder = os.path.join(out, ".sweep", _key(model, points, chunk_size))
+    folder = os.path.join(final_path(out), ".sweep", _key(model, points, chunk_size))  # kept on interrupt
     os.makedirs(folder, exist_ok=True)
     chunks = [points[i:i + chunk_size] for i in range(0, len(points), chunk_size)]
     path_of = [os.path.join(folder, f"chunk_{k:05d}.npz") for k in range(len(chunks))]
@@ -265,6 +265,7 @@ def write_outputs(out, model, varies, points, res) -> list[str]:
     return ["sweep.csv", "sweep.h5", "sweep.png"]
 
 
+@all_or_nothing
 def run_sweep(system: str, vary: list[str], out: str, fmu_dir: str | None = None, scheduler: str | None = None,
               workers: int | None = None, chunk_size: int = 8, progress: bool = True, strict: bool = False) -> list[str]:
     """``uci sweep``: the full-factorial grid of the ``vary`` ranges (``COMPONENT.PARAM=START:STOP:STEP``),

@@ -277,6 +277,25 @@ def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind):
         m2.close()
     # the workers remove the FMUs they unpacked
     assert set(glob.glob(os.path.join(tempfile.gettempdir(), "uci_fmu_*"))) <= unpacked
+    if kind == "pythonfmu" and sys.platform.startswith("linux"):
+        # Ctrl-C of a study running on these FMUs: one line, exit 130, only checkpoints kept, no process left
+        import signal
+        import time
+
+        out = tmp_path / "orientation"
+        proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "orientation-study", "--system",
+                                 str(system_file), "--fmus", str(fmus), "--out", str(out), "--chunk-size", "2",
+                                 "--no-progress"], env=_slow_chunks(tmp_path, 0.25), stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+        _wait_for_chunks(out, 2, proc)
+        children = _children(proc.pid)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130 and err.strip() == "uci: interrupted", err
+        assert sorted(p.name for p in out.iterdir()) == [".sweep"]
+        time.sleep(0.5)
+        assert children and not any(_alive(c) for c in children)
+        assert set(glob.glob(os.path.join(tempfile.gettempdir(), "uci_fmu_*"))) <= unpacked
 
 
 def test_run_cli_outputs(system_file, tmp_path):
@@ -369,53 +388,93 @@ def _alive(pid: int) -> bool:
         return False
 
 
+def _slow_chunks(tmp_path, seconds: float) -> dict:
+    """Environment for a ``uci sweep`` subprocess whose every chunk takes at least ``seconds`` (a
+    ``sitecustomize`` on PYTHONPATH wraps the chunk evaluation in the parent and in every spawned
+    worker), so a fault can be injected at a chosen point whatever the machine's speed."""
+    site = tmp_path / "slow_site"
+    site.mkdir(exist_ok=True)
+    (site / "sitecustomize.py").write_text(
+        "import time\n"
+        "import orchestrator.sweep as s\n"
+        "_evaluate = s.evaluate_points\n"
+        f"def _slow(model, points):\n    time.sleep({seconds!r})\n    return _evaluate(model, points)\n"
+        "s.evaluate_points = _slow\n")
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(site)] + [p for p in [env.get("PYTHONPATH")] if p])
+    return env
+
+
+def _sweep_cmd(system_file, out, vary="bushing2.angle_z=0:95:5"):
+    return [sys.executable, "-m", "orchestrator.cli", "sweep", str(system_file), "--vary", vary, "--workers", "2",
+            "--chunk-size", "1", "--no-progress", "--out", str(out)]
+
+
+def _wait_for_chunks(out, n: int, proc, timeout: float = 120.0) -> None:
+    import time
+
+    deadline = time.time() + timeout
+    while len(list(out.rglob("chunk_*.npz"))) < n or (n == 0 and not _children(proc.pid)):
+        assert time.time() < deadline and proc.poll() is None, "the sweep did not reach the fault point"
+        time.sleep(0.05)
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
-def test_killed_sweep_leaves_no_workers(system_file, tmp_path):
-    """kill -9 of a running uci sweep: its worker processes end within a few seconds (parent-death signal
-    and a watchdog), instead of computing on for minutes."""
+def test_killed_sweep_resumes_to_identical_files(system_file, tmp_path):
+    """kill -9 of a running uci sweep at several points (workers just started, after a few chunks, after
+    most): the workers end within seconds (parent-death signal and a watchdog), nothing but checkpoints
+    is left in --out, and the rerun resumes to sweep.csv, sweep.h5 and sweep.png byte-identical to an
+    uninterrupted run's."""
     import signal
     import time
 
-    proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "sweep", str(system_file), "--vary",
-                             "bushing2.angle_z=0:180:1", "--workers", "2", "--chunk-size", "1", "--no-progress",
-                             "--out", str(tmp_path / "s")], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        deadline = time.time() + 120
-        while time.time() < deadline and not list((tmp_path / "s").rglob("chunk_*.npz")):
+    ref = subprocess.run(_sweep_cmd(system_file, tmp_path / "ref"), capture_output=True, text=True)
+    assert ref.returncode == 0, ref.stderr
+    out, env = tmp_path / "cut", _slow_chunks(tmp_path, 0.25)
+    for n in (0, 3, 12):  # of 20 chunks
+        proc = subprocess.Popen(_sweep_cmd(system_file, out), env=env, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        try:
+            _wait_for_chunks(out, n, proc)
+            workers = _children(proc.pid)
+            assert workers
+        finally:
+            os.kill(proc.pid, signal.SIGKILL)
+            proc.wait()
+        deadline = time.time() + 10
+        while time.time() < deadline and any(_alive(w) for w in workers):
             time.sleep(0.2)
-        workers = _children(proc.pid)
-        assert workers, "the sweep did not start its workers"
-    finally:
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait()
-    deadline = time.time() + 10
-    while time.time() < deadline and any(_alive(w) for w in workers):
-        time.sleep(0.2)
-    assert not any(_alive(w) for w in workers)
+        assert not any(_alive(w) for w in workers)
+        assert not (out / "sweep.csv").exists()
+        assert len(list(out.rglob("chunk_*.npz"))) < 20
+    done = subprocess.run(_sweep_cmd(system_file, out), capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    for name in ("sweep.csv", "sweep.h5", "sweep.png"):
+        assert (out / name).read_bytes() == (tmp_path / "ref" / name).read_bytes(), name
+    assert sorted(p.name for p in out.iterdir()) == [".sweep", "sweep.csv", "sweep.h5", "sweep.png"]
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_interrupted_sweep_stops_at_once_and_keeps_its_chunks(system_file, tmp_path):
     """Ctrl-C (SIGINT) of a running uci sweep: exits within a few seconds with one line, the chunks finished so
-    far stay on disk (a rerun resumes from them: test_sweep_local_dask_and_resume), no worker survives, no
-    result file is written."""
+    far stay on disk (a rerun resumes from them: test_killed_sweep_resumes_to_identical_files), no worker
+    survives, no result file is written."""
     import signal
     import time
 
-    cmd = [sys.executable, "-m", "orchestrator.cli", "sweep", str(system_file), "--vary", "bushing2.angle_z=0:180:1",
-           "--workers", "2", "--chunk-size", "1", "--no-progress", "--out", str(tmp_path / "s")]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while time.time() < deadline and len(list((tmp_path / "s").rglob("chunk_*.npz"))) < 3:
-        time.sleep(0.1)
+    out = tmp_path / "s"
+    proc = subprocess.Popen(_sweep_cmd(system_file, out), env=_slow_chunks(tmp_path, 0.25), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    _wait_for_chunks(out, 3, proc)
     workers = _children(proc.pid)
     t0 = time.time()
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert time.time() - t0 < 5.0 and proc.returncode == 130
     assert err.strip().splitlines()[-1] == "uci: interrupted" and "Traceback" not in err
-    kept = list((tmp_path / "s").rglob("chunk_*.npz"))
-    assert 3 <= len(kept) < 181 and not (tmp_path / "s" / "sweep.csv").exists()
+    kept = list(out.rglob("chunk_*.npz"))
+    assert 3 <= len(kept) < 20
+    assert sorted(p.name for p in out.iterdir()) == [".sweep"]
     time.sleep(0.5)
     assert not any(_alive(w) for w in workers)
 

@@ -6,11 +6,6 @@ import argparse
 import sys
 import warnings
 
-from components.errors import UCIError, UCIWarning
-
-from . import brake, build, bushing, cms, export_ssp, main_job, orientation, rims, run, sweep
-
-COMMANDS = (cms, build, main_job, export_ssp, bushing, brake, rims, run, orientation, sweep)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -24,15 +19,19 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from . import brake, build, bushing, cms, export_ssp, main_job, orientation, rims, run, sweep  # the engine
+
     p = _Parser(prog="uci", description="Substructuring with undeformed coupling interfaces")
     sub = p.add_subparsers(dest="command", required=True)
-    for command in COMMANDS:
+    for command in (cms, build, main_job, export_ssp, bushing, brake, rims, run, orientation, sweep):
         command.add_parser(sub)
     return p
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     """A UCIWarning (suspicious input or result) is one line for the user; others keep Python's format."""
+    from components.errors import UCIWarning
+
     if issubclass(category, UCIWarning):
         print(f"uci: warning: {message}", file=sys.stderr if file is None else file)
     else:
@@ -43,7 +42,13 @@ _default_show = warnings.showwarning
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    try:  # the engine's imports take a second: Ctrl-C during them is an interrupt too, not a traceback
+        parser = build_parser()
+        from components.errors import UCIError
+    except KeyboardInterrupt:
+        print("uci: interrupted", file=sys.stderr)
+        return 130
+    args = parser.parse_args(argv)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("default")

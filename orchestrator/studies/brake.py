@@ -8,7 +8,7 @@ from components import brake
 from components.errors import InputError
 from components.formats.spectra import read_spectra
 
-from ..io import parse_range, prepare_output_folder, save_figure, write_csv
+from ..io import all_or_nothing, parse_range, prepare_output_folder, save_figure, write_csv
 from ..plotting import pyplot as _plt
 
 
@@ -86,6 +86,7 @@ def _law_figure(out, what: str, ref: float, curves, meas, marker: str) -> None:
     plt.close(fig)
 
 
+@all_or_nothing
 def pressure_study(pressure: str, pressure_ref: float, out: str, gamma: float = 0.10, measured=None, spectra=None,
                    fmin: float = 100.0, fmax: float = 1000.0) -> list[str]:
     """Fig 3.3: normalised level vs brake pressure by Eq 3.1 (α = 2/3, 1) and Eq 3.2 (γ)."""
@@ -105,6 +106,7 @@ def pressure_study(pressure: str, pressure_ref: float, out: str, gamma: float = 
             f"Eq 3.2, γ = {gamma:g}: {P[0]:g} → {P[-1]:g}: {rows[-1, 3] - rows[0, 3]:+.2f} dB"]
 
 
+@all_or_nothing
 def speed_study(speed: str, speed_ref: float, out: str, measured=None, spectra=None, fmin: float = 100.0,
                 fmax: float = 1000.0) -> list[str]:
     """Fig 3.7: normalised level vs speed, the limits of Eq 2.2 and Eq 2.3 over their n ranges."""
@@ -122,6 +124,7 @@ def speed_study(speed: str, speed_ref: float, out: str, measured=None, spectra=N
     return [f"wrote {out}/brake_speed.csv, brake_speed.png"]
 
 
+@all_or_nothing
 def gamma_study(frf: str, ht: str = "Ht", hn: str = "Hn", fmin: float = 100.0, fmax: float = 1000.0,
                 out: str | None = None) -> list[str]:
     """Eq 3.3 from measured transfer functions H_t, H_n (CSV or UFF58)."""
@@ -144,6 +147,7 @@ def gamma_study(frf: str, ht: str = "Ht", hn: str = "Hn", fmin: float = 100.0, f
     return [f"γ = {g:.6g} ({fmin:g}–{fmax:g} Hz)"]
 
 
+@all_or_nothing
 def estimate_study(accel: str, tf: str, out: str, tf_loaded: str | None = None, measured: str | None = None,
                    fmin: float = 100.0, fmax: float = 1000.0) -> list[str]:
     """Eq 3.4: interior SPL from calliper accelerations and shaker transfer functions."""

@@ -6,6 +6,7 @@ import numpy as np
 from components.errors import InputError
 from components.fe import rubber
 
+from ..io import all_or_nothing
 from ..plotting import pyplot
 
 COLUMNS = ("axial", "radial", "torsion", "conical")
@@ -43,6 +44,7 @@ def rubber_model(shear_modulus=None, loss_factor=None, zener=None, dma=None, poi
         name=base.name, G0=base.G0, Ginf=base.Ginf, tau=base.tau, alpha=base.alpha, **common)
 
 
+@all_or_nothing
 def stiffness_table(inner_radius: float, outer_radius: float, length: float, out: str, material=None,
                     fmin: float = 1.0, fmax: float = 500.0, df: float = 1.0, n_radial: int = 6,
                     progress: bool = True) -> list[str]:
@@ -111,6 +113,7 @@ def rotated_stiffness(D, placement_deg, axis: str, angles_deg) -> np.ndarray:
     return out
 
 
+@all_or_nothing
 def rotation_table(inner_radius: float, outer_radius: float, length: float, out: str, axis: str,
                    angles: str = "0:180:3", at_hz=(100.0,), placement_deg=(0.0, 0.0, 0.0), material=None,
                    n_radial: int = 6) -> list[str]:

@@ -34,7 +34,7 @@ from components.errors import InputError
 from components.parts import cross_structure as ts
 from components.reduction import craig_bampton, frequency_response
 
-from ..io import atomic_path, prepare_output_folder, save_figure, write_csv
+from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
 
 LAYOUTS = ts.LAYOUTS  # where the blocks bond onto the arms: "end" faces or "side" (upper) faces
 from ..plotting import pyplot
@@ -280,6 +280,7 @@ def write_outputs(out: str, f, responses, rows, settings: StudySettings, residua
     plt.close(fig)
 
 
+@all_or_nothing
 def run_study(out: str, quick: bool = False, mode_factor: float | None = None, progress: bool = True,
               layout: str = "end", df: float | None = None, e_rels=None) -> list[str]:
     """``uci cms-study``: compute and write the study of one layout; returns the report lines.

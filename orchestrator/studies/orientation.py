@@ -12,7 +12,7 @@ import numpy as np
 
 from components.contract import DOF_NAMES
 
-from ..io import atomic_path, prepare_output_folder, save_figure, write_csv
+from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
 from ..plotting import pyplot
 
 FAMILIES = (("omega1x", "bushing1", "angle_x"), ("omega1y", "bushing1", "angle_y"),
@@ -315,6 +315,7 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
     return files
 
 
+@all_or_nothing
 def run_study(system: str, out: str, fmu_dir: str | None = None, scheduler: str | None = None,
               workers: int | None = None, chunk_size: int = 20, progress: bool = True,
               loss_factors=None, strict: bool = False) -> list[str]:

@@ -8,7 +8,7 @@ import numpy as np
 
 from components.errors import InputError
 
-from ..io import frequency_grid, prepare_output_folder, save_figure, write_csv
+from ..io import all_or_nothing, frequency_grid, prepare_output_folder, save_figure, write_csv
 from ..plotting import pyplot as _plt
 
 #: the five rims of thesis Table 6.1 (description, mass kg, static stiffness kN/m)
@@ -72,6 +72,7 @@ def ranks(values) -> list[int]:
     return out.tolist()
 
 
+@all_or_nothing
 def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, fmax: float = 300.0, df: float = 2.0,
               n_theta: int = 36, mesh_size: float = 0.02, system: str | None = None,
               progress: bool = True, patch: float | None = None, patch_mesh: float | None = None) -> list[str]:
