@@ -69,6 +69,9 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
 
     if not str(out).endswith(".ssp"):
         raise InputError(f"--out {out}: an SSP archive's name ends in .ssp")
+    if os.path.isdir(out):
+        raise InputError(f"--out {out}: is a folder; give the archive's file name")
+    prepare_output_folder(os.path.dirname(os.path.abspath(out)))  # a folder we cannot write fails before any work
     with tempfile.TemporaryDirectory(prefix="uci_ssp_") as tmp:
         if system == "test-structure":
             names = [n for n, (kind, _) in shipped_parts(quick).items() if kind == "cross_structure"]

@@ -18,6 +18,8 @@ def prepare_output_folder(path) -> str:
     from components.errors import InputError
 
     path = os.fspath(path)
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise InputError(f"output folder {path!r} is a file, not a folder")
     try:
         os.makedirs(path, exist_ok=True)
     except OSError as exc:

@@ -185,6 +185,11 @@ def load_system(system: str) -> SystemSpec:
         given = [k for k in ("model", "fmu", "file") if k in c]
         if len(given) != 1:
             raise InputError(f"{w}: give exactly one of model (built-in), fmu or file")
+        if not isinstance(c[given[0]], str):
+            raise InputError(f"{w}: {given[0]} = {c[given[0]]!r}: expected a "
+                             + ("model name" if given[0] == "model" else "path (a string)"))
+        if not isinstance(c.get("parameters", {}), dict):
+            raise InputError(f"{w}: parameters = {c['parameters']!r}: expected a table {{name = value, …}}")
         if "model" in c and c["model"] not in BUILTIN:
             raise InputError(f"{w}: unknown model {c['model']!r}; built-in models are {', '.join(BUILTIN)}")
         spec = ComponentSpec(name, kind=c.get("model"),
@@ -205,6 +210,10 @@ def load_system(system: str) -> SystemSpec:
         spec.placement = Placement(pos, ang)
         comps[name] = spec
 
+    for key, kind in (("name", str), ("description", str), ("receiver", str), ("connections", list), ("loads", list)):
+        if key in raw and not isinstance(raw[key], kind):
+            raise InputError(f"{where}: {key} = {raw[key]!r}: expected "
+                             + {str: "a string", list: "an array"}[kind])
     conns = []
     for k, pair in enumerate(raw.get("connections", [])):
         if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(e, str) for e in pair)):
@@ -222,6 +231,9 @@ def load_system(system: str) -> SystemSpec:
         if not (isinstance(ld, dict) and {"name", "component", "case"} <= set(ld)):
             raise InputError(f"{where}: load {k + 1} needs name, component and case")
         check_name(ld["name"], "load", where)
+        for key in ("component", "case", "spectrum"):
+            if key in ld and not isinstance(ld[key], str):
+                raise InputError(f"{where}: load {ld['name']!r}: {key} = {ld[key]!r}: expected a string")
         extra = set(ld) - {"name", "component", "case", "scale", "brake", "spectrum"}
         if extra:
             raise InputError(f"{where}: load {ld['name']!r}: unknown key(s) {sorted(extra)}")
@@ -237,6 +249,9 @@ def load_system(system: str) -> SystemSpec:
             allowed = {"pressure", "pressure_ref", "gamma", "speed", "speed_ref", "n"}
             if not isinstance(b, dict) or set(b) - allowed:
                 raise InputError(f"{where}: load {ld['name']!r}: brake = {{{', '.join(sorted(allowed))}}}")
+            for key, value in b.items():
+                if isinstance(value, bool) or not isinstance(value, (int, float)):
+                    raise InputError(f"{where}: load {ld['name']!r}: brake.{key} = {value!r}: expected a number")
             try:
                 scale *= source_amplitude_scale(**b)
             except InputError as exc:

@@ -156,3 +156,29 @@ def test_cli_normalised_band_totals_from_measured_spectra(tmp_path):
                            "--pressure-ref", "2.0", "--spectra", str(spec), "--out", str(tmp_path / "p")],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "reference pressure 2" in proc.stderr
+
+
+def test_cli_units_in_columns_and_binary_inputs(tmp_path, capsys):
+    """The operating point's column names its unit; a binary file given as CSV is one clear line."""
+    import csv
+
+    from orchestrator.cli import main
+
+    out = tmp_path / "o"
+    assert main(["brake", "pressure", "--pressure", "2.5:5:0.5", "--pressure-ref", "2.5", "--out", str(out)]) == 0
+    assert main(["brake", "speed", "--speed", "5:10:1", "--speed-ref", "5", "--speed-unit", "km/h",
+                 "--out", str(out)]) == 0
+    with open(out / "brake_pressure.csv") as fh:
+        assert next(csv.reader(fh))[0] == "pressure_bar"
+    with open(out / "brake_speed.csv") as fh:
+        assert next(csv.reader(fh))[0] == "speed_km_per_h"
+    capsys.readouterr()
+    (tmp_path / "m.csv").write_bytes(bytes(range(256)))
+    (tmp_path / "z.csv").write_bytes(b"PK\x03\x04\x00\x00")
+    for option, path, why in (("--spectra", "m.csv", "not UTF-8 text"), ("--measured", "z.csv", "it contains NUL bytes")):
+        assert main(["brake", "pressure", "--pressure", "2.5:5:0.5", "--pressure-ref", "2.5", option,
+                     str(tmp_path / path), "--out", str(tmp_path / "bad")]) == 2
+        err = capsys.readouterr().err
+        assert f"{path}: not a CSV file ({why}" in err and err.count("\n") == 1, err
+        assert not (tmp_path / "bad").exists()
+

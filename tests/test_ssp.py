@@ -78,6 +78,14 @@ def test_export_errors(tmp_path):
                           str(tmp_path / "y.ssp")], capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2 and "not a shipped system" in bad.stderr and "Traceback" not in bad.stderr
     assert not (tmp_path / "y.ssp").exists()
+    from orchestrator.exports import export_ssp_file
+
+    (tmp_path / "afile").write_text("")
+    with pytest.raises(InputError, match="'.*afile' is a file, not a folder"):  # before any FMU is built
+        export_ssp_file("suspension", str(tmp_path / "afile" / "s.ssp"))
+    with pytest.raises(InputError, match="is a folder"):
+        (tmp_path / "d.ssp").mkdir()
+        export_ssp_file("suspension", str(tmp_path / "d.ssp"))
 
 
 SYSTEM = """

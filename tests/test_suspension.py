@@ -498,17 +498,35 @@ def test_interrupted_sweep_stops_at_once_and_keeps_its_chunks(system_file, tmp_p
     (lambda s: s.replace("mesh_size = 0.02 }", 'mesh_size = "fine" }'), "mesh_size = 'fine' must be a finite number"),
     (lambda s: s.replace("mesh_size = [0.05, 0.025, 0.025]", "mesh_size = 0.05"), "must be three element sizes"),
     (lambda s: s.replace('name = "y"', 'name = "q/../../x"'), "load name 'q/../../x' is not allowed"),
+    (lambda s: s.replace('model = "car_body"', "model = 5"), "model = 5: expected a model name"),
+    (lambda s: s.replace("parameters = { mesh_size = 0.02 }", "parameters = 0.02"), "parameters = 0.02: expected a"),
+    (lambda s: s.replace('receiver = "car"', 'receiver = ["car"]'), "receiver = ['car']: expected a string"),
+    (lambda s: s.replace('case = "y"', "case = 2"), "load 'y': case = 2: expected a string"),
+    (lambda s: s.replace('case = "y"', 'case = "y"\nspectrum = 5'), "load 'y': spectrum = 5: expected a string"),
+    (lambda s: s.replace('case = "y"', 'case = "y"\nbrake = { pressure = "5 bar", pressure_ref = 2.5 }'),
+     "load 'y': brake.pressure = '5 bar': expected a number"),
+    (lambda s: s.replace('case = "y"', 'case = "y"\nspectrum = "load.csv"'), "load.csv: not a CSV file"),
+    (lambda s: s.replace('[components.car]\nmodel = "car_body"', '[components.car]\nfile = "car.npz"'),
+     "car.npz: array 'S_bb' has shape (11, 12)"),
 ])
-def test_bad_system_files(tmp_path, edit, match):
-    text = edit(COARSE.format(start=1.0))
+def test_bad_system_files(tmp_path, edit, match, capsys):
+    """One line naming the file, table and key, exit 2, nothing in --out (in-process: the CLI's main)."""
+    from orchestrator.cli import main
+
+    (tmp_path / "load.csv").write_bytes(b"PK\x03\x04\x00\x00 a zip, not a CSV")
+    n = 12 + 4  # a damaged component file: one S_bb row missing
+    np.savez(tmp_path / "car.npz", meta=np.array('{"format": "uci-component/1", "name": "car", "method": "cb-uci", '
+                                                 '"interfaces": [{"name": "mount1", "ref_point": [0, 0, 0]}, '
+                                                 '{"name": "mount2", "ref_point": [0, 0.4, 0]}]}'),
+             S_bb=np.eye(12)[:-1], Se_bb=np.eye(12), W_bb=np.eye(12), Se_bi=np.zeros((12, n - 12)),
+             W_bi=np.zeros((12, n - 12)), omega2=np.ones(n - 12), Se_ii=np.ones(n - 12))
     p = tmp_path / "bad.toml"
-    p.write_text(text)
+    p.write_text(edit(COARSE.format(start=1.0)))
     out = tmp_path / "out"
-    proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(p), "--out", str(out), "--no-progress"],
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 2, proc.stderr
-    assert match in proc.stderr and "Traceback" not in proc.stderr
-    assert not (out / "power.csv").exists() and not (out / "results.h5").exists()
+    assert main(["run", str(p), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert match in err and err.count("uci: error:") == 1 and err.strip().startswith("uci: error:"), err
+    assert not out.exists()
 
 
 @pytest.mark.parametrize("args, match", [

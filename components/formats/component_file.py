@@ -71,14 +71,50 @@ def load_component(path):
             arrays = {k: z[k] for k in z.files if k != "meta"}
     except (OSError, ValueError, KeyError) as exc:
         raise InputError(f"{path}: cannot read component file: {exc}") from None
+    if not isinstance(meta, dict):
+        raise InputError(f"{path}: cannot read component file: 'meta' is not a JSON object")
+    for k, a in arrays.items():
+        if a.dtype.kind not in "biufc":
+            raise InputError(f"{path}: array {k!r} holds {a.dtype} data, not numbers")
+        if a.dtype.kind in "fc" and not np.isfinite(a).all():
+            raise InputError(f"{path}: array {k!r} has non-finite entries (NaN or Inf)")
     for fmt, cls in OWN_FORMS:
         if meta.get("format") == fmt:
-            return cls.from_arrays(meta, arrays)
+            try:
+                return cls.from_arrays(meta, arrays)
+            except (KeyError, IndexError, TypeError, ValueError) as exc:
+                raise InputError(f"{path}: a damaged {fmt} file ({type(exc).__name__}: {exc})") from None
     if meta.get("format") != FORMAT:
         raise InputError(f"{path}: not a {FORMAT} file (format {meta.get('format')!r})")
+    try:
+        interfaces = uci_interfaces(meta["interfaces"])
+        name, method = str(meta["name"]), str(meta["method"])
+    except (KeyError, IndexError, TypeError, ValueError) as exc:
+        raise InputError(f"{path}: a damaged {FORMAT} file: meta {type(exc).__name__}: {exc}") from None
+    _check_blocks(path, arrays, 6 * len(interfaces))
     loads = {k[3:]: v for k, v in arrays.items() if k.startswith("G__")}
-    return ReducedModel(meta["name"], meta["method"], uci_interfaces(meta["interfaces"]),
-                        *(arrays[k] for k in ARRAYS), loads, valid_hz=meta.get("valid_hz"))
+    return ReducedModel(name, method, interfaces, *(arrays[k].astype(float) for k in ARRAYS), loads,
+                        valid_hz=meta.get("valid_hz"))
+
+
+def _check_blocks(path, arrays, nb: int) -> None:
+    """The shapes of the block form (Eq 4.10) for ``nb`` interface DOFs and m inner modes, or one
+    message naming the array, its shape and the expected one."""
+    missing = [k for k in ARRAYS if k not in arrays]
+    if missing:
+        raise InputError(f"{path}: component file without {missing} (has {sorted(arrays)})")
+    m = arrays["omega2"].shape[0] if arrays["omega2"].ndim == 1 else -1
+    expected = {"S_bb": (nb, nb), "Se_bb": (nb, nb), "W_bb": (nb, nb), "Se_bi": (nb, m), "W_bi": (nb, m),
+                "omega2": (m,), "Se_ii": ((m,), (m, m))}
+    for k, shape in expected.items():
+        ok = arrays[k].shape in shape if isinstance(shape[0], tuple) else arrays[k].shape == shape
+        if m < 0 or not ok or arrays[k].dtype.kind == "c":
+            want = " or ".join(map(str, shape)) if isinstance(shape[0], tuple) else str(shape)
+            raise InputError(f"{path}: array {k!r} has shape {arrays[k].shape} ({arrays[k].dtype}); "
+                             f"{nb} interface DOFs and {max(m, 0)} inner modes need real {want}")
+    for k, g in arrays.items():
+        if k.startswith("G__") and g.shape != (nb + m,):
+            raise InputError(f"{path}: load {k[3:]!r} has shape {g.shape}; expected ({nb + m},)")
 
 
 def read_component(path, where: str = ""):

@@ -7,12 +7,34 @@ load spectra in system files.
 from __future__ import annotations
 
 import csv
+import io
 import os
 
 import numpy as np
 
 from ..errors import InputError
 from .uff import read_records
+
+
+def read_csv_rows(path) -> list[dict]:
+    """The rows of a CSV file with a header line, as dicts; a missing, unreadable or binary file (not
+    UTF-8 text, or with NUL bytes) is an :class:`InputError` naming it."""
+    path = os.fspath(path)
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            text = fh.read()
+    except FileNotFoundError:
+        raise InputError(f"{path}: file not found") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not a CSV file (not UTF-8 text: a binary file?)") from None
+    except OSError as exc:
+        raise InputError(f"{path}: {exc.strerror}") from None
+    if "\x00" in text:
+        raise InputError(f"{path}: not a CSV file (it contains NUL bytes: a binary file?)")
+    try:
+        return list(csv.DictReader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
+        raise InputError(f"{path}: not a valid CSV file ({exc})") from None
 
 
 def read_spectra(path, names) -> tuple[np.ndarray, dict]:
@@ -24,8 +46,7 @@ def read_spectra(path, names) -> tuple[np.ndarray, dict]:
         raise InputError(f"{path}: file not found")
     if path.lower().endswith((".uff", ".unv")):
         return _read_uff(path, names)
-    with open(path, newline="") as fh:
-        rows = list(csv.DictReader(fh))
+    rows = read_csv_rows(path)
     if not rows or "frequency_hz" not in rows[0]:
         raise InputError(f"{path}: expected a CSV with a frequency_hz column and data rows")
     cols = set(rows[0])

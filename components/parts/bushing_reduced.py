@@ -160,7 +160,14 @@ class ReducedBushing:
 
     @classmethod
     def from_arrays(cls, meta: dict, arrays: dict) -> "ReducedBushing":
+        """The inverse of :meth:`to_arrays`; a block of the wrong shape is a ValueError naming it."""
         harmonics = {n: {k: arrays[f"h{n}_{k}"] for k in MATRICES} for n in (0, 1)}
+        for n, h in harmonics.items():
+            nq, nu = h["qu_dev"].shape if h["qu_dev"].ndim == 2 else (-1, -1)
+            want = {"qq": (nq, nq), "qu": (nq, nu), "uu": (nu, nu)}
+            for k, A in h.items():
+                if A.shape != want[k[:2]] or nq < 0:
+                    raise ValueError(f"array h{n}_{k} has shape {A.shape}, expected {want[k[:2]]}")
         return cls(meta["name"], from_parameters(meta["material"]), harmonics, meta["domain"], meta["f_max"],
                    meta["geometry"], meta["validation_error"], meta.get("loss_scale", 1.0))
 

@@ -6,28 +6,36 @@ def add_parser(sub) -> None:
     b = sub.add_parser("brake", help="brake roughness-noise laws and analyses (thesis ch. 2-3)")
     bs = b.add_subparsers(dest="brake_command", required=True)
     p = bs.add_parser("pressure", help="level vs brake pressure: Eq 3.1 (α = 2/3, 1) and Eq 3.2 (Fig 3.3)")
-    p.add_argument("--pressure", required=True, help="START:STOP:STEP, in the unit γ refers to (bar in the thesis)")
+    p.add_argument("--pressure", required=True, help="START:STOP:STEP, in --pressure-unit")
     p.add_argument("--pressure-ref", type=float, required=True,
-                   help="reference pressure the levels are normalised to (same unit as --pressure)")
+                   help="reference pressure the levels are normalised to (in --pressure-unit)")
+    p.add_argument("--pressure-unit", default="bar", choices=("bar", "MPa", "kPa", "Pa", "psi"),
+                   help="unit of the pressures: Eq 3.2 is not homogeneous, give the unit γ was determined with "
+                   "(default bar, the thesis's γ = 0.10)")
     p.add_argument("--gamma", type=float, default=0.10, help="γ of Eq 3.2 (default 0.10, the thesis's)")
-    p.add_argument("--measured", help="CSV pressure, level_db (normalised measured levels) to plot alongside")
+    p.add_argument("--measured", help="CSV pressure_<unit> (or pressure), level_db: normalised measured levels "
+                   "to plot alongside")
     p.add_argument("--spectra", help="CSV frequency_hz + one SPL column [dB] per pressure (named by its value): "
                    "band totals normalised to --pressure-ref")
     p.add_argument("--fmin", type=float, default=100.0, help="band for --spectra totals (default 100 Hz)")
     p.add_argument("--fmax", type=float, default=1000.0, help="upper end of that band (default 1000 Hz)")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=lambda a: pressure_study(a.pressure, a.pressure_ref, a.out, a.gamma, a.measured, a.spectra,
-                                                  a.fmin, a.fmax))
+                                                  a.fmin, a.fmax, a.pressure_unit))
     s = bs.add_parser("speed", help="level vs sliding speed: limits of Eq 2.2 and 2.3 (Fig 3.7)")
-    s.add_argument("--speed", required=True, help="START:STOP:STEP")
+    s.add_argument("--speed", required=True, help="START:STOP:STEP, in --speed-unit")
     s.add_argument("--speed-ref", type=float, required=True,
-                   help="reference sliding speed the levels are normalised to (same unit as --speed)")
-    s.add_argument("--measured", help="CSV speed, level_db (normalised measured levels) to plot alongside")
+                   help="reference sliding speed the levels are normalised to (in --speed-unit)")
+    s.add_argument("--speed-unit", default="m/s", choices=("m/s", "km/h"),
+                   help="unit of the speeds (the laws use V/V_ref only; default m/s)")
+    s.add_argument("--measured", help="CSV speed_<unit> (or speed), level_db: normalised measured levels to plot "
+                   "alongside")
     s.add_argument("--spectra", help="CSV frequency_hz + one SPL column [dB] per speed (named by its value)")
     s.add_argument("--fmin", type=float, default=100.0, help="band for --spectra totals (default 100 Hz)")
     s.add_argument("--fmax", type=float, default=1000.0, help="upper end of that band (default 1000 Hz)")
     s.add_argument("--out", required=True, help="output folder")
-    s.set_defaults(func=lambda a: speed_study(a.speed, a.speed_ref, a.out, a.measured, a.spectra, a.fmin, a.fmax))
+    s.set_defaults(func=lambda a: speed_study(a.speed, a.speed_ref, a.out, a.measured, a.spectra, a.fmin, a.fmax,
+                                               a.speed_unit))
     g = bs.add_parser("gamma", help="γ of Eq 3.3 from measured transfer functions (CSV or UFF58)")
     g.add_argument("--frf", required=True, help="CSV (frequency_hz, <name>_re/_im) or .uff with records id1 = name")
     g.add_argument("--ht", default="Ht", help="name of the tangential transfer function (default Ht)")

@@ -6,20 +6,33 @@ import numpy as np
 
 from components import brake
 from components.errors import InputError
-from components.formats.spectra import read_spectra
+from components.formats.spectra import read_csv_rows, read_spectra
 
 from ..io import all_or_nothing, parse_range, prepare_output_folder, save_figure, write_csv
 from ..plotting import pyplot as _plt
 
 
-def _measured(path, xcol):
-    """Optional measured normalised levels: CSV with ``xcol`` and ``level_db``."""
-    import csv
+#: the units an operating point may be given in: (name for the user, column-name suffix)
+UNITS = {"pressure": {"bar": "bar", "MPa": "MPa", "kPa": "kPa", "Pa": "Pa", "psi": "psi"},
+         "speed": {"m/s": "m_per_s", "km/h": "km_per_h"}}
 
-    with open(path, newline="") as fh:
-        rows = list(csv.DictReader(fh))
+
+def _column(what: str, unit: str) -> str:
+    """``pressure_bar``, ``speed_m_per_s``: the operating point's column name with its unit."""
+    if unit not in UNITS[what]:
+        raise InputError(f"--{what}-unit {unit!r}: use one of {', '.join(UNITS[what])}")
+    return f"{what}_{UNITS[what][unit]}"
+
+
+def _measured(path, xcol):
+    """Optional measured normalised levels: CSV with ``xcol`` (or its bare name, e.g. ``pressure``)
+    and ``level_db``."""
+    rows = read_csv_rows(path)
+    bare = xcol.split("_", 1)[0]
+    if rows and xcol not in rows[0] and bare in rows[0]:
+        rows = [dict(r, **{xcol: r[bare]}) for r in rows]
     if not rows or xcol not in rows[0] or "level_db" not in rows[0]:
-        raise InputError(f"{path}: expected columns {xcol}, level_db")
+        raise InputError(f"{path}: expected columns {xcol} (or {bare}), level_db")
     try:
         return np.array([[float(r[xcol]), float(r["level_db"])] for r in rows])
     except ValueError as exc:
@@ -29,10 +42,7 @@ def _measured(path, xcol):
 def _from_spectra(path, ref, band, what):
     """Normalised band totals (Figs 3.2–3.7) of measured narrow-band spectra: CSV ``frequency_hz`` plus
     one column of levels [dB] per operating point, the column name its value (e.g. ``2.5``)."""
-    import csv
-
-    with open(path, newline="") as fh:
-        rows = list(csv.DictReader(fh))
+    rows = read_csv_rows(path)
     if not rows or "frequency_hz" not in rows[0] or len(rows[0]) < 2:
         raise InputError(f"{path}: expected frequency_hz and one level column [dB] per {what} value")
     cols = [c for c in rows[0] if c != "frequency_hz"]
@@ -50,17 +60,17 @@ def _from_spectra(path, ref, band, what):
     return np.column_stack([np.array(values)[order], tot[order], tot[order] - ref_tot])
 
 
-def _observations(out, measured, spectra, band, what: str, ref: float, law=None):
+def _observations(out, measured, spectra, band, what: str, ref: float, law=None, column=None):
     """Measured normalised levels to plot with a law: ``--measured`` points and/or ``--spectra`` band
     totals (written to ``brake_<what>_measured.csv``, with the law's value if given). Read before the
     output folder is made, so bad files fail first; returns (points or None, writer)."""
-    meas = _measured(measured, what) if measured else None
+    meas = _measured(measured, column or what) if measured else None
     spec = _from_spectra(spectra, ref, band, what) if spectra else None
 
     def write():
         if spec is None:
             return meas
-        cols, data = [what, "band_level_db", "normalised_db"], spec
+        cols, data = [column or what, "band_level_db", "normalised_db"], spec
         if law is not None:
             cols, data = cols + [law[0]], np.column_stack([spec, law[1](spec[:, 0])])
         write_csv(f"{out}/brake_{what}_measured.csv", cols, data.tolist())
@@ -69,7 +79,7 @@ def _observations(out, measured, spectra, band, what: str, ref: float, law=None)
     return write
 
 
-def _law_figure(out, what: str, ref: float, curves, meas, marker: str) -> None:
+def _law_figure(out, what: str, ref: float, curves, meas, marker: str, unit: str) -> None:
     """Normalised level vs operating point: the law's curves, the measurements, brake_<what>.png."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4.2))
@@ -77,8 +87,8 @@ def _law_figure(out, what: str, ref: float, curves, meas, marker: str) -> None:
         ax.plot(x, y, style, label=label)
     if meas is not None:
         ax.plot(meas[:, 0], meas[:, 1], marker, label="measured")
-    ax.set_xlabel({"pressure": "brake pressure", "speed": "sliding speed"}[what])
-    ax.set_ylabel(f"level re {what} {ref:g} [dB]")
+    ax.set_xlabel({"pressure": "brake pressure", "speed": "sliding speed"}[what] + f" [{unit}]")
+    ax.set_ylabel(f"level re {what} {ref:g} {unit} [dB]")
     ax.grid(True, alpha=0.3)
     ax.legend()
     fig.tight_layout()
@@ -88,39 +98,44 @@ def _law_figure(out, what: str, ref: float, curves, meas, marker: str) -> None:
 
 @all_or_nothing
 def pressure_study(pressure: str, pressure_ref: float, out: str, gamma: float = 0.10, measured=None, spectra=None,
-                   fmin: float = 100.0, fmax: float = 1000.0) -> list[str]:
-    """Fig 3.3: normalised level vs brake pressure by Eq 3.1 (α = 2/3, 1) and Eq 3.2 (γ)."""
+                   fmin: float = 100.0, fmax: float = 1000.0, unit: str = "bar") -> list[str]:
+    """Fig 3.3: normalised level vs brake pressure by Eq 3.1 (α = 2/3, 1) and Eq 3.2 (γ), pressures in
+    ``unit`` (the one γ was determined with: bar for the thesis's γ = 0.10)."""
+    column = _column("pressure", unit)
     P = parse_range(pressure, "--pressure")
     eq32 = lambda p: brake.combined_level_change(p, pressure_ref, gamma)  # noqa: E731
     rows = np.column_stack([P, brake.contact_level_change(P, pressure_ref, "normal"),
                             brake.contact_level_change(P, pressure_ref, "tangential"), eq32(P)])
-    observed = _observations(out, measured, spectra, (fmin, fmax), "pressure", pressure_ref, law=("eq3_2_db", eq32))
+    observed = _observations(out, measured, spectra, (fmin, fmax), "pressure", pressure_ref, law=("eq3_2_db", eq32),
+                            column=column)
     prepare_output_folder(out)
     meas = observed()
-    write_csv(f"{out}/brake_pressure.csv", ["pressure", "dl_alpha_2_3_db", "dl_alpha_1_db", "dl_combined_db"],
+    write_csv(f"{out}/brake_pressure.csv", [column, "dl_alpha_2_3_db", "dl_alpha_1_db", "dl_combined_db"],
               rows.tolist())
     _law_figure(out, "pressure", pressure_ref,
                 [(P, rows[:, 1], "-.", "Eq 3.1, α = 2/3 (normal)"), (P, rows[:, 2], "--", "Eq 3.1, α = 1 (tangential)"),
-                 (P, rows[:, 3], "k-", f"Eq 3.2, γ = {gamma:g}")], meas, "o")
+                 (P, rows[:, 3], "k-", f"Eq 3.2, γ = {gamma:g}")], meas, "o", unit)
     return [f"wrote {out}/brake_pressure.csv, brake_pressure.png",
-            f"Eq 3.2, γ = {gamma:g}: {P[0]:g} → {P[-1]:g}: {rows[-1, 3] - rows[0, 3]:+.2f} dB"]
+            f"Eq 3.2, γ = {gamma:g}: {P[0]:g} → {P[-1]:g} {unit}: {rows[-1, 3] - rows[0, 3]:+.2f} dB"]
 
 
 @all_or_nothing
 def speed_study(speed: str, speed_ref: float, out: str, measured=None, spectra=None, fmin: float = 100.0,
-                fmax: float = 1000.0) -> list[str]:
-    """Fig 3.7: normalised level vs speed, the limits of Eq 2.2 and Eq 2.3 over their n ranges."""
+                fmax: float = 1000.0, unit: str = "m/s") -> list[str]:
+    """Fig 3.7: normalised level vs speed, the limits of Eq 2.2 and Eq 2.3 over their n ranges (the laws
+    use V/V_ref only; ``unit`` names the speeds in the outputs)."""
+    column = _column("speed", unit)
     V = parse_range(speed, "--speed")
     lo2, hi2 = brake.speed_limits(V, speed_ref, "eq2.2")
     lo3, hi3 = brake.speed_limits(V, speed_ref, "eq2.3")
-    observed = _observations(out, measured, spectra, (fmin, fmax), "speed", speed_ref)
+    observed = _observations(out, measured, spectra, (fmin, fmax), "speed", speed_ref, column=column)
     prepare_output_folder(out)
     meas = observed()
-    write_csv(f"{out}/brake_speed.csv", ["speed", "eq2_2_low_db", "eq2_2_high_db", "eq2_3_low_db", "eq2_3_high_db"],
+    write_csv(f"{out}/brake_speed.csv", [column, "eq2_2_low_db", "eq2_2_high_db", "eq2_3_low_db", "eq2_3_high_db"],
               np.column_stack([V, lo2, hi2, lo3, hi3]).tolist())
     _law_figure(out, "speed", speed_ref,
                 [(V, lo2, "k:", "Eq 2.2 limits (0.6 ≤ n ≤ 1.1)"), (V, hi2, "k:", None),
-                 (V, lo3, "k--", "Eq 2.3 limits (0.7 ≤ n ≤ 0.96)"), (V, hi3, "k--", None)], meas, "x")
+                 (V, lo3, "k--", "Eq 2.3 limits (0.7 ≤ n ≤ 0.96)"), (V, hi3, "k--", None)], meas, "x", unit)
     return [f"wrote {out}/brake_speed.csv, brake_speed.png"]
 
 
