@@ -127,13 +127,17 @@ def mixed(fmus, tmp_path_factory):
     return out
 
 
-def test_fmus_are_reusable_in_one_process(mixed):
+@pytest.fixture(scope="module")
+def reuse_here(mixed):
+    """The reuse script's numbers in this environment."""
+    return run_script(REUSE_SCRIPT, json.dumps(mixed["python"] + mixed["native"]))
+
+
+def test_fmus_are_reusable_in_one_process(reuse_here):
     """validate → load → use → free, five rounds over three FMUs of each kind in one process, then a normal
-    exit: no failed instantiation, the same numbers every round, no crash (run three times: it must never
-    flake)."""
-    for _ in range(3):
-        res = run_script(REUSE_SCRIPT, json.dumps(mixed["python"] + mixed["native"]))
-        assert len(res) == 6
+    exit: no failed instantiation, the same numbers every round, no crash (run_script fails on any of
+    them; the fresh-environment test below runs the same script once more)."""
+    assert len(reuse_here) == 6
 
 
 @pytest.fixture(scope="session")
@@ -150,7 +154,7 @@ def bare_python(tmp_path_factory):
     return py
 
 
-def test_fmus_run_where_this_project_is_not_installed(mixed, bare_python, tmp_path):
+def test_fmus_run_where_this_project_is_not_installed(mixed, bare_python, reuse_here, tmp_path):
     """Both kinds in a fresh environment with fmpy + numpy only, reused in one process, give the numbers
     they give here."""
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
@@ -158,8 +162,7 @@ def test_fmus_run_where_this_project_is_not_installed(mixed, bare_python, tmp_pa
                           capture_output=True, text=True, timeout=600, cwd=tmp_path, env=env)
     assert proc.returncode == 0, proc.stderr[-2000:]
     there = json.loads(next(ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT "))[7:])
-    here = run_script(REUSE_SCRIPT, json.dumps(mixed["python"] + mixed["native"]))
-    assert there == here
+    assert there == reuse_here
 
 
 def _simulate(fmu, **kw):

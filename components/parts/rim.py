@@ -381,6 +381,9 @@ def flange_stiffness(sub: Substructure, design: RimDesign, f_hz, angles_deg=None
     fac = factorize(K, "spd")
     F = np.column_stack([flange_load(sub, d, a, patch)[free] for a in angles_deg])
     static = np.einsum("ia,ia->a", F, fac.solve(F))
+    f_hz = np.atleast_1d(np.asarray(f_hz, float))
+    if not f_hz.any():  # 0 Hz only: the modal sum and the residual add up to the static compliance exactly
+        return np.tile((1 + 1j * eta) / static, (f_hz.size, 1))
     op = spla.LinearOperator(K.shape, matvec=fac.solve, dtype=float)
     lam = (2 * np.pi * freq_limit) ** 2
     k = 16
@@ -394,7 +397,7 @@ def flange_stiffness(sub: Substructure, design: RimDesign, f_hz, angles_deg=None
     w2 = w2[keep]
     res = static - np.einsum("ma,m->a", pf**2, 1.0 / w2)
     out = []
-    for f in np.atleast_1d(np.asarray(f_hz, float)):
+    for f in f_hz:
         w = 2 * np.pi * f
         out.append(1.0 / (np.einsum("ma,m->a", pf**2, 1.0 / (w2 * (1 + 1j * eta) - w * w)) + res / (1 + 1j * eta)))
     return np.array(out)
