@@ -24,11 +24,16 @@ def make_builtin(kind: str, parameters: dict, name: str):
     module = BUILTIN[kind]
     build = {k: v for k, v in parameters.items() if k in module.PARAMETERS}
     tune = {k: v for k, v in parameters.items() if k not in module.PARAMETERS}
-    if module.CACHED:
-        full = take(build, module.PARAMETERS, f"component {name!r}")
-        comp = cached(kind, module, full, lambda: module.make(full, name))
-    else:
-        comp = module.make(build, name)
+    try:
+        if module.CACHED:
+            full = take(build, module.PARAMETERS, f"component {name!r}")
+            comp = cached(kind, module, full, lambda: module.make(full, name))
+        else:
+            comp = module.make(build, name)
+    except InputError as exc:  # every message names the component it is about
+        if repr(name) in str(exc):
+            raise
+        raise InputError(f"component {name!r} ({kind}): {exc}") from None
     comp.name = name
     if tune:
         unknown = sorted(set(tune) - set(comp.tunable_parameters()))

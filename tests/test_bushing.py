@@ -405,6 +405,27 @@ def test_degenerate_wall_is_refused_before_meshing(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "section elements" in proc.stderr and "Traceback" not in proc.stderr
     assert not out.exists() or not any(out.iterdir())
+    with pytest.MonkeyPatch.context() as mp:  # the limit the user can raise
+        mp.setenv("UCI_MAX_ELEMENTS", "1000")
+        with pytest.raises(InputError, match="needs 2.16e\\+03 section elements .* more than the limit 1e\\+03"):
+            Bushing(0.012, 0.014, 0.06, n_radial=6)
+        mp.setenv("UCI_MAX_ELEMENTS", "lots")
+        with pytest.raises(InputError, match="UCI_MAX_ELEMENTS='lots': expected a whole number"):
+            Bushing(0.012, 0.022, 0.06)
+
+
+def test_generated_meshes_are_refused_before_allocation(monkeypatch):
+    """A mistyped element size (0.2 mm for a 0.4 m arm) is refused at once, naming the size, the cell
+    count and the limit; UCI_MAX_ELEMENTS raises the limit."""
+    from components.errors import InputError
+    from components.fe.mesh import box_union_mesh
+
+    with pytest.raises(InputError, match=r"h = 1e-06, 1e-06, 1e-06 m asks for 8e\+15 grid cells"):
+        box_union_mesh([("a", (0, 0, 0), (0.2, 0.2, 0.2))], 1e-6)
+    with pytest.raises(InputError, match="more than the limit 100"):
+        box_union_mesh([("a", (0, 0, 0), (0.2, 0.2, 0.2))], 0.02, max_cells=100)
+    monkeypatch.setenv("UCI_MAX_ELEMENTS", "2000")
+    assert box_union_mesh([("a", (0, 0, 0), (0.2, 0.2, 0.2))], 0.02).mesh.nelements == 1000
 
 
 def test_cli_negative_scientific_number_is_a_value(tmp_path):

@@ -499,6 +499,9 @@ def test_interrupted_sweep_stops_at_once_and_keeps_its_chunks(system_file, tmp_p
     (lambda s: s.replace("mesh_size = [0.05, 0.025, 0.025]", "mesh_size = 0.05"), "must be three element sizes"),
     (lambda s: s.replace('name = "y"', 'name = "q/../../x"'), "load name 'q/../../x' is not allowed"),
     (lambda s: s.replace('model = "car_body"', "model = 5"), "model = 5: expected a model name"),
+    (lambda s: s.replace("mesh_size = 0.02 }", "mesh_size = 0.0002 }"),
+     "component 'arm' (link_arm): element size h = 0.0002, 0.0002, 0.0002 m asks for 1.56e+09 grid cells, more "
+     "than the limit 2.5e+05"),
     (lambda s: s.replace("parameters = { mesh_size = 0.02 }", "parameters = 0.02"), "parameters = 0.02: expected a"),
     (lambda s: s.replace('receiver = "car"', 'receiver = ["car"]'), "receiver = ['car']: expected a string"),
     (lambda s: s.replace('case = "y"', "case = 2"), "load 'y': case = 2: expected a string"),

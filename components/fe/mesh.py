@@ -30,15 +30,43 @@ class MeshData:
         return list((self.mesh.subdomains or {}).keys())
 
 
-def _grid_lines(bounds: list[float], h: float, refine=()) -> np.ndarray:
-    """Sorted break points (box faces) with every interval split into pieces ≤ h, or ≤ h_local inside a
-    refinement range (lo, hi, h_local), whose ends are break points too."""
+#: the most cells a generated mesh's tensor grid may have before it is refused (the shipped parts use
+#: ≤ 31 000; 250 000 quadratic hexahedra are ~1 M unknowns). ``UCI_MAX_ELEMENTS`` raises it.
+MAX_CELLS = 250_000
+
+
+def max_elements(default: int) -> int:
+    """The element limit of a generated mesh: ``UCI_MAX_ELEMENTS`` if set, else ``default``."""
+    import os
+
+    text = os.environ.get("UCI_MAX_ELEMENTS")
+    if text is None:
+        return default
+    try:
+        value = int(float(text))
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise InputError(f"UCI_MAX_ELEMENTS={text!r}: expected a whole number ≥ 1")
+    return value
+
+
+def _intervals(bounds: list[float], h: float, refine=()) -> list[tuple[float, float, int]]:
+    """The grid's intervals between break points (box faces, refinement ends) and how many pieces ≤ h
+    (or ≤ h_local inside a refinement range (lo, hi, h_local)) each is split into."""
     b = np.unique(np.round(np.concatenate([np.asarray(bounds, float)] + [np.asarray(r[:2], float) for r in refine]), 12))
-    lines = [b[:1]]
+    out = []
     for lo, hi in zip(b[:-1], b[1:]):
         mid = 0.5 * (lo + hi)
         size = min([h] + [r[2] for r in refine if r[0] <= mid <= r[1]])
-        n = max(1, int(np.ceil((hi - lo) / size - 1e-9)))
+        out.append((lo, hi, max(1, int(min(np.ceil((hi - lo) / size - 1e-9), 2**62)))))
+    return out
+
+
+def _grid_lines(intervals) -> np.ndarray:
+    """Sorted break points with every interval split into its pieces."""
+    lines = [np.array([intervals[0][0]])] if intervals else [np.zeros(0)]
+    for lo, hi, n in intervals:
         lines.append(np.linspace(lo, hi, n + 1)[1:])
     return np.concatenate(lines)
 
@@ -57,7 +85,7 @@ def _check_refine(refine) -> list[list[tuple]]:
     return per_axis
 
 
-def box_union_mesh(boxes: list[tuple], h, holes=(), refine=()) -> MeshData:
+def box_union_mesh(boxes: list[tuple], h, holes=(), refine=(), max_cells: int | None = None) -> MeshData:
     """Structured hex mesh of axis-aligned boxes ``[(region, (x0,y0,z0), (x1,y1,z1)), ...]``.
 
     The tensor grid contains every box face, each interval split into segments of length ≤ h
@@ -67,6 +95,8 @@ def box_union_mesh(boxes: list[tuple], h, holes=(), refine=()) -> MeshData:
     ``holes`` — boxes ``[((x0,y0,z0), (x1,y1,z1)), ...]`` cut out of the union (hollow sections: a
     closed tube is its outer box minus its bore); ``refine`` — ``[(axis, lo, hi, h_local), ...]``: the
     grid along ``axis`` is split into pieces ≤ h_local within lo … hi (e.g. under a load patch).
+    A grid of more than ``max_cells`` cells (default :data:`MAX_CELLS`, or ``UCI_MAX_ELEMENTS``) is
+    refused before it is allocated.
 
     >>> md = box_union_mesh([("tube", (0, 0, 0), (0.3, 0.04, 0.04))], 0.01, holes=[((0, 0.004, 0.004), (0.3, 0.036, 0.036))])
     >>> round(float(np.ptp(md.mesh.p[:, md.mesh.t], axis=1).prod(axis=0).sum()) * 1e6, 3)  # (0.04² − 0.032²) · 0.3 in cm³
@@ -93,7 +123,14 @@ def box_union_mesh(boxes: list[tuple], h, holes=(), refine=()) -> MeshData:
         hole_lo.append(a), hole_hi.append(b)
     per_axis = _check_refine(refine)
     corners = list(zip(lo, hi)) + list(zip(hole_lo, hole_hi))
-    axes = [_grid_lines([c for a, b in corners for c in (a[d], b[d])], h[d], per_axis[d]) for d in range(3)]
+    intervals = [_intervals([c for a, b in corners for c in (a[d], b[d])], h[d], per_axis[d]) for d in range(3)]
+    cells = float(np.prod([sum(n for *_, n in iv) for iv in intervals]))
+    limit = max_elements(MAX_CELLS) if max_cells is None else max_cells
+    if cells > limit:  # before any allocation: a mistyped element size must not exhaust the memory
+        raise InputError(f"element size h = {', '.join(f'{x:g}' for x in h)} m asks for {cells:.3g} grid cells, "
+                         f"more than the limit {limit:.3g} (the shipped parts need ≤ 31 000); check the mesh size or "
+                         "raise the limit with UCI_MAX_ELEMENTS")
+    axes = [_grid_lines(iv) for iv in intervals]
     mesh = skfem.MeshHex.init_tensor(*axes)
     mid = mesh.p[:, mesh.t].mean(axis=1)
     owner = np.full(mesh.nelements, -1)

@@ -36,6 +36,7 @@ import skfem
 from ..contract import check_load_case, uci_interfaces
 from ..errors import InputError
 from ..fe.axisym import HarmonicFE, rigid_sleeve_map, volume
+from ..fe.mesh import max_elements as mesh_limit
 from ..fe.rubber import Rubber, default_rubber, from_parameters, split_coefficients
 from ..fe.solvers import CondensedPencil
 from .base import REQUIRED, number, take
@@ -165,7 +166,7 @@ class Bushing:
 
     def __init__(self, inner_radius: float, outer_radius: float, length: float, material: Rubber | None = None,
                  profile: Profile | None = None, name: str = "bushing", n_radial: int = 6,
-                 n_axial: int | None = None, mixed: bool = True, max_elements: int = MAX_ELEMENTS):
+                 n_axial: int | None = None, mixed: bool = True, max_elements: int | None = None):
         a, b, L = (float(x) for x in (inner_radius, outer_radius, length))
         if not all(np.isfinite([a, b, L])):
             raise InputError(f"bushing {name!r}: radii and length must be finite numbers")
@@ -179,11 +180,12 @@ class Bushing:
             raise InputError(f"bushing {name!r}: n_radial must be ≥ 1")
         n_ax = int(n_axial) if n_axial is not None else max(8, int(np.ceil(int(n_radial) * L / (b - a) / 2.0)) * 2)
         n_el = 2 * int(n_radial) * n_ax
+        max_elements = mesh_limit(MAX_ELEMENTS) if max_elements is None else max_elements
         if n_el > max_elements:  # before meshing: a 0.1 µm wall once asked for 24 GB
             raise InputError(f"bushing {name!r}: a {b - a:.3g} m rubber wall over a {L:g} m length with n_radial = "
                              f"{int(n_radial)} needs {n_el:.3g} section elements (~{6 * n_el:.2g} unknowns per "
                              f"harmonic), more than the limit {max_elements:.3g}; check the radii (a degenerate wall?) "
-                             "or raise Bushing(max_elements=...)")
+                             "or raise the limit (Bushing(max_elements=...) or UCI_MAX_ELEMENTS)")
         self.name = name
         self.inner_radius, self.outer_radius, self.length = a, b, L
         self.profile = profile
