@@ -28,6 +28,8 @@ class SystemResult:
     receiver: str
     paths: list[tuple[str, str, str]]  # (receiver interface, partner component, partner interface)
     power_dof: np.ndarray  # (n_f, n_paths, 6, n_loads) into the receiver, global axes
+    ntf: np.ndarray | None = None  # (n_f, n_targets, 6 n_paths) receiver NTFs at f_hz, its interface axes
+    targets: list[str] | None = None
 
     @property
     def f_hz(self) -> np.ndarray:
@@ -62,6 +64,25 @@ class SystemResult:
         """F = D′U + T′ (n_f, nb, n_loads) on every component at its interfaces, global axes."""
         return {n: self.response.interface_forces(n) for n in self.response.coupling.components}
 
+    def receiver_forces(self) -> np.ndarray:
+        """F (n_f, 6 n_paths, n_loads) on the receiver at its interfaces, in its own interface axes (the
+        axes its NTFs are given in)."""
+        F = self.response.interface_forces(self.receiver)
+        Tc = self.response.coupling.transform(self.receiver)
+        return F if Tc is None else np.einsum("ij,fjl->fil", Tc, F)
+
+    def target_pressure(self) -> tuple[np.ndarray, np.ndarray]:
+        """(p, c): the pressure phasors p (n_f, n_targets, n_loads) [Pa] at the receiver's NTF targets and
+        the contribution of every receiver interface DOF c (n_f, n_targets, 6 n_paths, n_loads), p = Σ c
+        (:func:`components.tpa.contributions`)."""
+        from components.errors import InputError
+        from components.tpa import contributions
+
+        if self.ntf is None:
+            raise InputError(f"receiver {self.receiver!r} has no noise transfer functions (ntf = \"FILE\")")
+        c = contributions(self.ntf, self.receiver_forces())
+        return c.sum(axis=2), c
+
 
 class System:
     """The components of a :class:`SystemSpec` with cached frequency data."""
@@ -77,6 +98,10 @@ class System:
                 raise InputError(f"{spec.path}: load {ld.name!r}: component {ld.component!r} has no load case "
                                  f"{ld.case!r} (it has {sorted(comp.load_cases) or 'none'})")
         self._check_validity()
+        self.ntf = spec.components[spec.receiver].ntf
+        if self.ntf is not None:
+            self.ntf.check_receiver(components[spec.receiver].interfaces, spec.receiver)
+            self.ntf.at(self.f_hz)  # a table that does not cover the frequencies fails before any solve
         self.coupling = self._coupling()
         self._local: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self.refresh()
@@ -229,7 +254,8 @@ class System:
         rec = self.spec.receiver
         P = response.power_into(rec)  # (n_f, nb, n_loads)
         P = P.reshape(len(self.f_hz), -1, 6, P.shape[-1])
-        return SystemResult(response, rec, coupling.paths(rec), P)
+        ntf = None if self.ntf is None else self.ntf.at(self.f_hz, self.components[rec].interfaces)
+        return SystemResult(response, rec, coupling.paths(rec), P, ntf, None if self.ntf is None else self.ntf.targets)
 
     def close(self):
         for c in self.components.values():
@@ -254,6 +280,12 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
 
     spec = load_system(system)
     spec.strict = bool(spec.strict or strict)
+    ntf = spec.components[spec.receiver].ntf
+    if ntf is not None:  # the NTF table must cover the system's lines: refused before any build
+        try:
+            ntf.at(spec.frequencies)
+        except InputError as exc:
+            raise InputError(f"{spec.path}: component {spec.receiver!r}: ntf: {exc}") from None
     if fmu_dir is not None:
         if not os.path.isdir(fmu_dir):
             raise InputError(f"--fmus {fmu_dir}: no such folder (make it with uci build --system {system} --out DIR)")

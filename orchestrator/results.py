@@ -87,6 +87,10 @@ def write_results(out: str, model, res) -> list[str]:
     save_figure(fig, f"{out}/power_dof.png")
     plt.close(fig)
     written.append("power_dof.png")
+    if res.ntf is not None:
+        from .targets import write_targets
+
+        written += write_targets(out, res)
     return written
 
 

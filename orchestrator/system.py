@@ -44,6 +44,7 @@ class ComponentSpec:
     file: str | None = None
     parameters: dict = field(default_factory=dict)
     placement: Placement = field(default_factory=Placement)
+    ntf: object | None = None  # the receiver's noise transfer functions (components.tpa.NoiseTransferFunctions)
 
     @property
     def source(self) -> str:
@@ -83,6 +84,7 @@ class SystemSpec:
     loads: list[LoadSpec]
     receiver: str
     strict: bool = False  # non-reciprocal / active component data: an error instead of a warning
+    targets: list[str] | None = None  # the receiver's NTF targets to evaluate (None: all of them)
 
 
 NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}")
@@ -154,7 +156,8 @@ def load_system(system: str) -> SystemSpec:
     except OSError as exc:
         raise InputError(f"{where}: {exc.strerror}") from None
     base = os.path.dirname(os.path.abspath(path))
-    known = {"name", "description", "frequencies", "components", "connections", "loads", "receiver", "strict"}
+    known = {"name", "description", "frequencies", "components", "connections", "loads", "receiver", "strict",
+             "targets"}
     extra = set(raw) - known
     if extra:
         raise InputError(f"{where}: unknown top-level key(s) {sorted(extra)} (known: {sorted(known)})")
@@ -179,7 +182,7 @@ def load_system(system: str) -> SystemSpec:
         w = f"{where}: component {name!r}"
         if not isinstance(c, dict):
             raise InputError(f"{w}: must be a table")
-        extra = set(c) - {"model", "fmu", "file", "parameters", "placement", "sha256"}
+        extra = set(c) - {"model", "fmu", "file", "parameters", "placement", "sha256", "ntf"}
         if extra:
             raise InputError(f"{w}: unknown key(s) {sorted(extra)}")
         given = [k for k in ("model", "fmu", "file") if k in c]
@@ -201,6 +204,15 @@ def load_system(system: str) -> SystemSpec:
                 raise InputError(f"{w}: {p} not found")
         if "sha256" in c:
             _check_pin(c["sha256"], spec.fmu or spec.file, w)
+        if "ntf" in c:
+            from components.formats.ntf import read_ntf
+
+            if not isinstance(c["ntf"], str):
+                raise InputError(f"{w}: ntf = {c['ntf']!r}: expected a path (a string) to an NTF table")
+            try:
+                spec.ntf = read_ntf(os.path.join(base, c["ntf"]))
+            except InputError as exc:
+                raise InputError(f"{w}: ntf: {exc}") from None
         pl = c.get("placement", {})
         if not isinstance(pl, dict) or set(pl) - {"position", "angles_deg"}:
             raise InputError(f"{w}: placement must be {{position = [x, y, z], angles_deg = [ax, ay, az]}}")
@@ -276,8 +288,25 @@ def load_system(system: str) -> SystemSpec:
     strict = raw.get("strict", False)
     if not isinstance(strict, bool):
         raise InputError(f"{where}: strict = {strict!r}: expected true or false")
+    for name, c in comps.items():
+        if c.ntf is not None and name != receiver:
+            raise InputError(f"{where}: component {name!r}: ntf belongs to the receiver ({receiver!r}): noise transfer "
+                             "functions run from the receiver's interfaces to its targets")
+    targets = raw.get("targets")
+    if targets is not None:
+        if not (isinstance(targets, list) and targets):
+            raise InputError(f"{where}: targets = {targets!r}: expected a non-empty array of target names")
+        for t in targets:
+            check_name(t, "target", where)
+        if comps[receiver].ntf is None:
+            raise InputError(f"{where}: targets need the receiver's noise transfer functions (ntf = \"FILE\" in "
+                             f"[components.{receiver}])")
+        try:
+            comps[receiver].ntf = comps[receiver].ntf.select(targets)
+        except InputError as exc:
+            raise InputError(f"{where}: {exc}") from None
     return SystemSpec(str(raw.get("name", os.path.basename(path)[:-5])), path, freqs, comps, conns, loads, receiver,
-                      strict)
+                      strict, targets)
 
 
 def _from_ssp(path) -> SystemSpec:

@@ -298,6 +298,28 @@ def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind):
         assert set(glob.glob(os.path.join(tempfile.gettempdir(), "uci_fmu_*"))) <= unpacked
 
 
+def test_target_contributions_add_up_as_phasors(model, nominal):
+    """Two paths × six DOFs into the body, two targets: the contributions sum to the target pressure to
+    round-off, equal NTF × the body's interface forces, interfere (Σ|c| > |p|), and leave the power alone."""
+    from components.tpa import NoiseTransferFunctions
+
+    f = model.f_hz
+    rng = np.random.default_rng(5)
+    H = 1e-2 * (rng.normal(size=(len(f), 2, 12)) + 1j * rng.normal(size=(len(f), 2, 12)))
+    try:
+        model.ntf = NoiseTransferFunctions(f, ["driver_ear", "rear"], ["mount2", "mount1"], H)
+        res = model.evaluate()
+    finally:
+        model.ntf = None
+    p, c = res.target_pressure()
+    assert np.abs(c.sum(axis=2) - p).max() <= 1e-13 * np.abs(p).max()
+    F = res.interface_forces()["car"]  # the body sits at the origin unturned: its axes are the global ones
+    Hm = np.concatenate([H[:, :, 6:], H[:, :, :6]], axis=2)  # the body's interface order: mount1, mount2
+    assert np.abs(np.einsum("ftj,fjl->ftl", Hm, F) - p).max() <= 1e-12 * np.abs(p).max()
+    assert np.all(np.abs(c).sum(axis=2) > np.abs(p))
+    assert np.array_equal(res.power_total, nominal.power_total)
+
+
 def test_run_cli_outputs(system_file, tmp_path):
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(system_file), "--out", str(out),

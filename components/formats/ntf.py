@@ -1,0 +1,109 @@
+"""Noise transfer function tables (:class:`components.tpa.NoiseTransferFunctions`): CSV and HDF5.
+
+CSV: ``frequency_hz`` and, per target, interface and input DOF, ``<target>.<interface>.<dof>_re`` and
+``_im`` (DOF fx, fy, fz [Pa/N], mx, my, mz [Pa/(N·m)]), e.g. ``driver_ear.mount1.fz_re``. HDF5: datasets
+``frequency_hz`` (n_f) and complex ``H`` (n_f, n_targets, 6 n_interfaces), attributes ``targets`` and
+``interfaces`` (JSON lists of names).
+
+Measured NTFs are usually taken reciprocally (a volume-velocity source at the target, the receiver's
+accelerations at the interfaces; by vibro-acoustic reciprocity p/F = a/Q̇, Q̇ the source's volume
+acceleration); the table holds p/F
+whichever way it was measured, with F the force *on the receiver* at its interface.
+"""
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+
+from ..errors import InputError
+from ..tpa import DOF_NAMES, NoiseTransferFunctions
+from .atomic import atomic_path
+
+
+def columns(targets, interfaces) -> list[str]:
+    """The CSV column names after ``frequency_hz``: real and imaginary part of each entry."""
+    return [f"{t}.{i}.{d}_{part}" for t in targets for i in interfaces for d in DOF_NAMES for part in ("re", "im")]
+
+
+def read_ntf(path) -> NoiseTransferFunctions:
+    """An NTF table from ``.csv`` or ``.h5``/``.hdf5``."""
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise InputError(f"{path}: NTF table not found")
+    if path.lower().endswith((".h5", ".hdf5")):
+        return _read_hdf5(path)
+    if path.lower().endswith(".csv"):
+        return _read_csv(path)
+    raise InputError(f"{path}: unknown NTF table type (use .csv or .h5)")
+
+
+def _read_csv(path) -> NoiseTransferFunctions:
+    from .spectra import read_csv_rows
+
+    rows = read_csv_rows(path)
+    if not rows or "frequency_hz" not in rows[0]:
+        raise InputError(f"{path}: expected a CSV with a frequency_hz column and data rows")
+    header = [c for c in rows[0] if c != "frequency_hz"]
+    targets, interfaces = [], []
+    for c in header:
+        parts = c.rsplit("_", 1)[0].split(".") if c.endswith(("_re", "_im")) else []
+        if len(parts) != 3 or parts[2] not in DOF_NAMES:
+            raise InputError(f"{path}: column {c!r} is not <target>.<interface>.<dof>_re/_im "
+                             f"(dof one of {', '.join(DOF_NAMES)})")
+        for names, name in ((targets, parts[0]), (interfaces, parts[1])):
+            if name not in names:
+                names.append(name)
+    need = columns(targets, interfaces)
+    missing = [c for c in need if c not in rows[0]]
+    if missing:
+        raise InputError(f"{path}: missing column(s) {missing[:3]}{' …' if len(missing) > 3 else ''} "
+                         f"(every target needs all 6 DOFs of every interface)")
+    try:
+        f = np.array([float(r["frequency_hz"]) for r in rows])
+        data = np.array([[float(r[c]) for c in need] for r in rows])
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{path}: a value is not a number or a row is short ({exc})") from None
+    H = (data[:, 0::2] + 1j * data[:, 1::2]).reshape(len(f), len(targets), 6 * len(interfaces))
+    return NoiseTransferFunctions(f, targets, interfaces, H, source=path)
+
+
+def _read_hdf5(path) -> NoiseTransferFunctions:
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as h:
+            f, H = h["frequency_hz"][()], h["H"][()]
+            targets, interfaces = json.loads(h.attrs["targets"]), json.loads(h.attrs["interfaces"])
+    except (OSError, KeyError, ValueError, TypeError) as exc:
+        raise InputError(f"{path}: not an NTF table (frequency_hz, H, attributes targets and interfaces): {exc}") \
+            from None
+    return NoiseTransferFunctions(f, targets, interfaces, H, source=path)
+
+
+def write_ntf(ntf: NoiseTransferFunctions, path) -> None:
+    """Write ``ntf`` as CSV or HDF5 (by the file's extension), atomically."""
+    path = os.fspath(path)
+    if path.lower().endswith((".h5", ".hdf5")):
+        import h5py
+
+        with atomic_path(path) as tmp:
+            with h5py.File(tmp, "w") as h:
+                h["frequency_hz"] = ntf.f_hz
+                h["H"] = ntf.H
+                h.attrs["targets"] = json.dumps(ntf.targets)
+                h.attrs["interfaces"] = json.dumps(ntf.interfaces)
+                h.attrs["units"] = "Pa/N (fx, fy, fz), Pa/(N m) (mx, my, mz); F on the receiver, its interface axes"
+        return
+    if not path.lower().endswith(".csv"):
+        raise InputError(f"{path}: write an NTF table as .csv or .h5")
+    import csv
+
+    flat = ntf.H.reshape(len(ntf.f_hz), -1)
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["frequency_hz"] + columns(ntf.targets, ntf.interfaces))
+            for f, row in zip(ntf.f_hz, flat):
+                w.writerow([repr(float(f))] + [repr(float(x)) for v in row for x in (v.real, v.imag)])

@@ -1,0 +1,170 @@
+"""Transfer path analysis at the receiver: noise transfer functions, target pressure, path and DOF
+contributions, SPL with and without A-weighting.
+
+A receiver (the car body) carries noise transfer functions (NTFs) ``H[t, j] = p_t / F_j``: the sound
+pressure at target ``t`` (driver's ear, rear passenger) per unit force or moment ``F_j`` applied to the
+receiver at interface DOF ``j`` (6 per interface, [fx, fy, fz, mx, my, mz] in the receiver's own
+interface axes; Pa/N and Pa/(N·m)). With the interface forces of the coupled system (Eq 5.1,
+``F = D U + T`` on the receiver) the target pressure is the sum of the path contributions
+
+    p_t(ω) = Σ_paths Σ_DOF H[t, j](ω) F_j(ω)        (the classic TPA sum; thesis Eq 3.4 is its
+                                                     special case with accelerations as the inputs)
+
+Contributions are complex phasors: they interfere, their magnitudes do not add. Each is ranked by its
+band level and by its projection on the total, Re(c p*) / |p|, which does add up to |p| (a negative
+projection cancels part of the total).
+
+Amplitudes are peak phasors of e^{+iωt} (as F and U everywhere); levels use p_rms = |p| / √2.
+
+Examples
+--------
+>>> import numpy as np
+>>> f = np.array([100.0, 1000.0])
+>>> np.round(a_weighting_db(f), 2)
+array([-19.14,   0.  ])
+>>> H = np.ones((2, 1, 6)) * 1e-3               # 1 mPa/N from every DOF of one interface, one target
+>>> F = np.zeros((2, 6, 1), complex); F[:, 2, 0] = 2.0        # 2 N along z, one load case
+>>> c = contributions(H, F)                     # (n_f, n_targets, n_dofs, n_loads)
+>>> complex(c.sum(axis=2)[0, 0, 0])
+(0.002+0j)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+
+P_REF = 20e-6  # Pa, the reference of sound pressure levels
+DOF_NAMES = ("fx", "fy", "fz", "mx", "my", "mz")  # the input of each NTF column, per interface
+DOF_UNITS = ("Pa_per_N",) * 3 + ("Pa_per_Nm",) * 3
+
+# IEC 61672-1:2013 Annex E: the A-weighting's pole frequencies [Hz]
+_F1, _F2, _F3, _F4 = 20.598997, 107.65265, 737.86223, 12194.217
+
+
+def _ra(f_hz):
+    f2 = np.asarray(f_hz, float) ** 2
+    return (_F4**2 * f2**2) / ((f2 + _F1**2) * np.sqrt((f2 + _F2**2) * (f2 + _F3**2)) * (f2 + _F4**2))
+
+
+def a_weighting_db(f_hz) -> np.ndarray:
+    """A-weighting [dB] at ``f_hz``: IEC 61672-1 Annex E's closed form, normalised to exactly 0 dB at
+    1 kHz (the standard's A_1000 = −2.000 dB is that normalisation rounded: −1.99966 dB)."""
+    with np.errstate(divide="ignore"):
+        return 20.0 * np.log10(_ra(f_hz) / _ra(1000.0))
+
+
+def spl_db(p, a_weighted: bool = False, f_hz=None) -> np.ndarray:
+    """Sound pressure level [dB re 20 µPa] of peak phasors ``p`` (p_rms = |p|/√2); with ``a_weighted``
+    the A-weighting at ``f_hz`` (broadcast along the first axis) is added."""
+    L = 20.0 * np.log10(np.maximum(np.abs(np.asarray(p)) / np.sqrt(2.0), 1e-30) / P_REF)
+    if a_weighted:
+        if f_hz is None:
+            raise InputError("an A-weighted level needs the frequencies")
+        L = L + a_weighting_db(f_hz).reshape((-1,) + (1,) * (L.ndim - 1))
+    return L
+
+
+def band_level_db(levels_db, axis: int = 0) -> np.ndarray:
+    """Energetic sum of narrow-band levels along ``axis``: 10 log₁₀ Σ 10^{L/10}."""
+    return 10.0 * np.log10(np.sum(10.0 ** (np.asarray(levels_db, float) / 10.0), axis=axis))
+
+
+def contributions(H, F) -> np.ndarray:
+    """Contribution phasors c[f, t, j, l] = H[f, t, j] F[f, j, l] of every input DOF ``j`` to every
+    target ``t``, for every load case ``l``; their sum over ``j`` is the target pressure."""
+    H, F = np.asarray(H), np.asarray(F)
+    if H.ndim != 3 or F.ndim != 3 or H.shape[0] != F.shape[0] or H.shape[2] != F.shape[1]:
+        raise InputError(f"contributions: NTFs {H.shape} (n_f, n_targets, n_dofs) and forces {F.shape} "
+                         "(n_f, n_dofs, n_loads) do not match")
+    return H[:, :, :, None] * F[:, None, :, :]
+
+
+def projection(c, p) -> np.ndarray:
+    """Re(c p*)/|p|: the part of contribution ``c`` in phase with the total ``p`` (they sum to |p|)."""
+    p = np.asarray(p)
+    return np.real(np.asarray(c) * np.conj(p)) / np.maximum(np.abs(p), 1e-300)
+
+
+@dataclass
+class NoiseTransferFunctions:
+    """p/F of the receiver's interface DOFs to named targets, tabulated on frequency.
+
+    Attributes
+    ----------
+    f_hz : (n_f,) strictly increasing table frequencies [Hz]
+    targets : target names (driver_ear, rear_left, …)
+    interfaces : the receiver's interface names, 6 input DOFs each (:data:`DOF_NAMES`)
+    H : (n_f, n_targets, 6 n_interfaces) complex [Pa/N, Pa/(N·m)]
+    source : where the table came from (for messages)
+    """
+
+    f_hz: np.ndarray
+    targets: list[str]
+    interfaces: list[str]
+    H: np.ndarray
+    source: str = ""
+
+    def __post_init__(self):
+        self.f_hz = np.asarray(self.f_hz, float)
+        self.H = np.asarray(self.H, complex)
+        self.targets, self.interfaces = [str(t) for t in self.targets], [str(i) for i in self.interfaces]
+        where = self.source or "NTF table"
+        for what, names in (("target", self.targets), ("interface", self.interfaces)):
+            twice = sorted({n for n in names if names.count(n) > 1})
+            if twice:
+                raise InputError(f"{where}: {what}(s) {twice} named twice")
+        if not self.targets:
+            raise InputError(f"{where}: no targets")
+        shape = (len(self.f_hz), len(self.targets), 6 * len(self.interfaces))
+        if self.H.shape != shape:
+            raise InputError(f"{where}: H has shape {self.H.shape}, expected {shape} (lines, targets, 6 × interfaces)")
+        if len(self.f_hz) < 1 or np.any(np.diff(self.f_hz) <= 0) or not np.all(np.isfinite(self.f_hz)):
+            raise InputError(f"{where}: the frequencies must increase strictly")
+        if not np.all(np.isfinite(self.H)):
+            k = int(np.flatnonzero(~np.isfinite(self.H).all(axis=(1, 2)))[0])
+            raise InputError(f"{where}: non-finite NTF at {self.f_hz[k]:g} Hz")
+
+    def check_receiver(self, interfaces, receiver: str) -> None:
+        """The table's interfaces must be the receiver's, in any order, and all of them."""
+        names = [i.name if hasattr(i, "name") else str(i) for i in interfaces]
+        missing, extra = sorted(set(names) - set(self.interfaces)), sorted(set(self.interfaces) - set(names))
+        if missing or extra:
+            raise InputError(f"{self.source or 'NTF table'}: its interfaces {self.interfaces} do not match receiver "
+                             f"{receiver!r}'s {names}" + (f" (missing {missing})" if missing else "")
+                             + (f" (unknown {extra})" if extra else ""))
+
+    def at(self, f_hz, interfaces=None) -> np.ndarray:
+        """H (n_f, n_targets, 6 n_interfaces) at ``f_hz``, real and imaginary parts interpolated
+        linearly between table lines, columns in the order of ``interfaces`` (default the table's);
+        a frequency outside the table is an error naming it (never an extrapolation)."""
+        f = np.atleast_1d(np.asarray(f_hz, float))
+        lo, hi = self.f_hz[0], self.f_hz[-1]
+        out = f[(f < lo * (1 - 1e-12)) | (f > hi * (1 + 1e-12))]
+        if out.size:
+            raise InputError(f"{self.source or 'NTF table'}: {out[0]:g} Hz is outside its table {lo:g}–{hi:g} Hz")
+        if len(self.f_hz) == 1:
+            H = np.repeat(self.H, len(f), axis=0)
+        else:
+            k = np.clip(np.searchsorted(self.f_hz, f, side="right") - 1, 0, len(self.f_hz) - 2)
+            w = ((np.clip(f, lo, hi) - self.f_hz[k]) / (self.f_hz[k + 1] - self.f_hz[k]))[:, None, None]
+            H = (1 - w) * self.H[k] + w * self.H[k + 1]
+        if interfaces is not None:
+            names = [i.name if hasattr(i, "name") else str(i) for i in interfaces]
+            cols = np.concatenate([6 * self.interfaces.index(n) + np.arange(6) for n in names])
+            H = H[:, :, cols]
+        return H
+
+    def select(self, targets) -> "NoiseTransferFunctions":
+        """The table restricted to ``targets`` (each must be in it, none twice)."""
+        targets = list(targets)
+        twice = sorted({t for t in targets if targets.count(t) > 1})
+        if twice:
+            raise InputError(f"targets {twice} named twice")
+        unknown = [t for t in targets if t not in self.targets]
+        if unknown:
+            raise InputError(f"{self.source or 'NTF table'}: no target(s) {unknown} (it has {self.targets})")
+        idx = [self.targets.index(t) for t in targets]
+        return NoiseTransferFunctions(self.f_hz, targets, self.interfaces, self.H[:, idx], self.source)

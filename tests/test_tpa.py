@@ -1,0 +1,180 @@
+"""Noise transfer functions, target pressure and path contributions: closed forms, phasor sums, the
+A-weighting against IEC 61672-1, NTF files and bad input."""
+import csv
+import os
+
+import numpy as np
+import pytest
+
+from components.errors import InputError
+from components.formats import save_component
+from components.formats.ntf import read_ntf, write_ntf
+from components.reduction import from_matrices
+from components.tpa import NoiseTransferFunctions, a_weighting_db, contributions, projection, spl_db
+
+# IEC 61672-1:2013 Table 3: A-weighting [dB] at the nominal one-third-octave frequencies 10 Hz … 20 kHz
+# (the table rounds the closed form at the exact base-10 frequencies 1000 · 10^(k/10) to 0.1 dB)
+IEC_A = [-70.4, -63.4, -56.7, -50.5, -44.7, -39.4, -34.6, -30.2, -26.2, -22.5, -19.1, -16.1, -13.4, -10.9, -8.6,
+         -6.6, -4.8, -3.2, -1.9, -0.8, 0.0, 0.6, 1.0, 1.2, 1.3, 1.2, 1.0, 0.5, -0.1, -1.1, -2.5, -4.3, -6.6, -9.3]
+
+
+def test_a_weighting_against_iec_61672_table():
+    f = 1000.0 * 10.0 ** (np.arange(-20, 14) / 10.0)
+    assert np.abs(a_weighting_db(f) - IEC_A).max() <= 0.05 + 1e-9
+    assert abs(a_weighting_db(1000.0)) < 1e-3
+
+
+def test_levels_and_phasor_sums():
+    p = np.array([20e-6 * np.sqrt(2.0)])  # 20 µPa rms
+    assert np.isclose(spl_db(p)[0], 0.0) and np.isclose(spl_db(10 * p)[0], 20.0)
+    assert np.isclose(spl_db(p, a_weighted=True, f_hz=[100.0])[0], a_weighting_db(100.0))
+    rng = np.random.default_rng(1)
+    H = rng.normal(size=(5, 2, 12)) + 1j * rng.normal(size=(5, 2, 12))
+    F = rng.normal(size=(5, 12, 3)) + 1j * rng.normal(size=(5, 12, 3))
+    c = contributions(H, F)
+    total = np.einsum("ftj,fjl->ftl", H, F)
+    assert np.abs(c.sum(axis=2) - total).max() <= 1e-13 * np.abs(total).max()
+    assert np.allclose(projection(c, total[:, :, None, :]).sum(axis=2), np.abs(total))  # projections add up
+    assert np.all(np.abs(c).sum(axis=2) > np.abs(total))  # magnitudes do not: the phasors interfere
+    with pytest.raises(InputError, match="do not match"):
+        contributions(H, F[:, :6])
+
+
+def _ntf(f, targets=("driver_ear",), interfaces=("a",), seed=0):
+    rng = np.random.default_rng(seed)
+    H = 1e-3 * (rng.normal(size=(len(f), len(targets), 6 * len(interfaces)))
+                + 1j * rng.normal(size=(len(f), len(targets), 6 * len(interfaces))))
+    return NoiseTransferFunctions(f, list(targets), list(interfaces), H, source="test")
+
+
+def test_ntf_files_round_trip_and_interpolate(tmp_path):
+    f = np.array([1.0, 50.0, 100.0, 300.0])
+    ntf = _ntf(f, ("driver_ear", "rear"), ("mount1", "mount2"))
+    for name in ("n.csv", "n.h5"):
+        back = read_ntf(tmp_path / name) if write_ntf(ntf, tmp_path / name) is None else None
+        assert back.targets == ntf.targets and back.interfaces == ntf.interfaces
+        assert np.array_equal(back.H, ntf.H) and np.array_equal(back.f_hz, f)
+    H = ntf.at([25.5, 300.0], interfaces=["mount2", "mount1"])
+    w = (25.5 - 1.0) / 49.0
+    assert np.allclose(H[0, :, :6], (1 - w) * ntf.H[0, :, 6:] + w * ntf.H[1, :, 6:])
+    assert np.allclose(H[1, :, 6:], ntf.H[3, :, :6])
+    with pytest.raises(InputError, match="test: 301 Hz is outside its table 1–300 Hz"):
+        ntf.at([301.0])
+    with pytest.raises(InputError, match=r"targets \['rear'\] named twice"):
+        ntf.select(["rear", "rear"])
+    with open(tmp_path / "n.csv") as fh:
+        header = next(csv.reader(fh))
+    assert header[1:3] == ["driver_ear.mount1.fx_re", "driver_ear.mount1.fx_im"]
+    (tmp_path / "short.csv").write_text("frequency_hz,driver_ear.mount1.fx_re,driver_ear.mount1.fx_im\n1,0,0\n")
+    with pytest.raises(InputError, match="missing column.*driver_ear.mount1.fy_re"):
+        read_ntf(tmp_path / "short.csv")
+
+
+# two lumped spring-masses on one UCI: s1 pushed along x, s2 the receiver with an NTF to one target
+K1, M1, K2, M2, ETA = 1.0e6, 2.0, 3.0e6, 0.5, 0.05
+SYSTEM = """
+name = "two-springs"
+receiver = "s2"
+connections = [["s1.a", "s2.a"]]
+{targets}
+[frequencies]
+start = 10.0
+stop = 400.0
+step = 10.0
+[components.s1]
+file = "s1.npz"
+[components.s2]
+file = "s2.npz"
+{ntf}
+[[loads]]
+name = "push"
+component = "s1"
+case = "push"
+"""
+
+
+@pytest.fixture
+def springs(tmp_path):
+    iface = [{"name": "a", "ref_point": [0.0, 0.0, 0.0]}]
+    save_component(from_matrices("s1", K1 * np.eye(6), M1 * np.eye(6), iface, eta=ETA, loads={"push": np.eye(6)[0]}),
+                   tmp_path / "s1.npz")
+    save_component(from_matrices("s2", K2 * np.eye(6), M2 * np.eye(6), iface, eta=ETA), tmp_path / "s2.npz")
+    f = np.linspace(0.0, 500.0, 26)
+    ntf = _ntf(f, ("driver_ear", "rear"))
+    write_ntf(ntf, tmp_path / "ntf.csv")
+    (tmp_path / "sys.toml").write_text(SYSTEM.format(targets="", ntf='ntf = "ntf.csv"'))
+    return tmp_path, ntf
+
+
+def test_single_path_chain_against_its_closed_form(springs):
+    """A unit push on s1 at the joint: the force into s2 is d2/(d1 + d2) along x, so p = H_x d2/(d1 + d2)
+    at each target; uci run writes the SPL and the contributions."""
+    from orchestrator.cli import main
+    from orchestrator.model import build_system
+
+    d, ntf = springs
+    m = build_system(str(d / "sys.toml"), progress=False)
+    res = m.evaluate()
+    m.close()
+    f = res.f_hz
+    w2 = (2 * np.pi * f) ** 2
+    d1, d2 = K1 * (1 + 1j * ETA) - w2 * M1, K2 * (1 + 1j * ETA) - w2 * M2
+    p, c = res.target_pressure()
+    expected = ntf.at(f)[:, :, 0] * (d2 / (d1 + d2))[:, None]
+    assert np.abs(p[:, :, 0] - expected).max() <= 1e-10 * np.abs(expected).max()
+    assert np.abs(c[:, :, 1:, 0]).max() <= 1e-12 * np.abs(c).max()  # only fx carries force
+    out = d / "out"
+    assert main(["run", str(d / "sys.toml"), "--out", str(out), "--no-progress"]) == 0
+    with open(out / "spl.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    L = np.array([float(r["driver_ear.push.spl_db"]) for r in rows])
+    assert np.allclose(L, 20 * np.log10(np.abs(expected[:, 0]) / np.sqrt(2) / 20e-6))
+    LA = np.array([float(r["driver_ear.push.spl_dba"]) for r in rows])
+    assert np.allclose(LA - L, a_weighting_db(f))
+    for name in ("tpa_ranking.csv", "tpa.h5", "tpa_driver_ear.png", "tpa_rear.png"):
+        assert (out / name).stat().st_size > 0
+    with open(out / "tpa_ranking.csv") as fh:
+        share = sum(float(r["projected_share"]) for r in csv.DictReader(fh)
+                    if r["target"] == "rear" and r["band_lo_hz"] == "10.0")
+    assert np.isclose(share, 1.0)
+
+
+def test_ntf_is_in_the_receivers_own_axes(springs):
+    """The receiver turned 90° about z: the push along global x is a force along its local −y, so the
+    target sees −H_fy d2/(d1 + d2)."""
+    from orchestrator.model import build_system
+
+    d, ntf = springs
+    text = (d / "sys.toml").read_text().replace('ntf = "ntf.csv"', 'ntf = "ntf.csv"\nplacement = { angles_deg = [0.0, 0.0, 90.0] }')
+    (d / "turned.toml").write_text(text)
+    m = build_system(str(d / "turned.toml"), progress=False)
+    res = m.evaluate()
+    m.close()
+    w2 = (2 * np.pi * res.f_hz) ** 2
+    d1, d2 = K1 * (1 + 1j * ETA) - w2 * M1, K2 * (1 + 1j * ETA) - w2 * M2
+    expected = -ntf.at(res.f_hz)[:, :, 1] * (d2 / (d1 + d2))[:, None]
+    p, _ = res.target_pressure()
+    assert np.abs(p[:, :, 0] - expected).max() <= 1e-10 * np.abs(expected).max()
+
+
+@pytest.mark.parametrize("edit, match", [
+    (lambda s: s.replace("{targets}", 'targets = ["driver_ear", "driver_ear"]'), "targets ['driver_ear'] named twice"),
+    (lambda s: s.replace("{targets}", 'targets = ["cabin"]'), "no target(s) ['cabin']"),
+    (lambda s: s.replace("{targets}", 'targets = ["../x"]'), "target name '../x' is not allowed"),
+    (lambda s: s.replace("stop = 400.0", "stop = 600.0"), "component 's2': ntf: "),
+    (lambda s: s.replace('{ntf}', '{ntf}').replace('[components.s1]\nfile = "s1.npz"',
+                                                    '[components.s1]\nfile = "s1.npz"\nntf = "ntf.csv"'),
+     "component 's1': ntf belongs to the receiver ('s2')"),
+    (lambda s: s.replace('ntf = "ntf.csv"', 'ntf = "other.csv"'), "do not match receiver 's2'"),
+])
+def test_bad_target_input(springs, edit, match, capsys):
+    from orchestrator.cli import main
+
+    d, ntf = springs
+    write_ntf(NoiseTransferFunctions(ntf.f_hz, ntf.targets, ["b"], ntf.H, "x"), d / "other.csv")
+    text = edit(SYSTEM.replace("{ntf}", 'ntf = "ntf.csv"')).replace("{targets}", "")
+    (d / "bad.toml").write_text(text)
+    assert main(["run", str(d / "bad.toml"), "--out", str(d / "o"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert match in err and err.count("uci: error:") == 1, err
+    assert not (d / "o").exists()
