@@ -168,3 +168,80 @@ class NoiseTransferFunctions:
             raise InputError(f"{self.source or 'NTF table'}: no target(s) {unknown} (it has {self.targets})")
         idx = [self.targets.index(t) for t in targets]
         return NoiseTransferFunctions(self.f_hz, targets, self.interfaces, self.H[:, idx], self.source)
+
+
+# -- blocked forces ---------------------------------------------------------------------------------------
+#: singular values below this fraction of the largest make an indicator set rank-deficient
+RANK_TOL = 1e-10
+METHODS = ("none", "tsvd", "tikhonov")
+
+
+@dataclass
+class Identification:
+    """Blocked forces identified in situ, with what the inversion saw at every line."""
+
+    F: np.ndarray  # (n_f, n_unknowns, n_loads)
+    condition: np.ndarray  # (n_f,) σ_max/σ_min of the scaled indicator FRF matrix
+    rank: np.ndarray  # (n_f,) numerical rank (σ ≥ RANK_TOL σ_max)
+    kept: np.ndarray  # (n_f,) singular values used (TSVD) or n_unknowns
+    method: str
+    reg: float
+
+
+def identify_blocked_forces(Y, u, method: str = "tikhonov", reg: float = 1e-3) -> Identification:
+    """In-situ blocked forces F_bl = Y⁺ u, line by line, from operational responses ``u`` (n_f, m, n_loads)
+    at m indicator DOFs and the assembled FRFs ``Y`` (n_f, m, n) from unit forces at the n interface DOFs
+    to the indicators (m ≥ n: over-determined; the indicators on the passive side of the interface).
+
+    The system is solved in scaled form (rows and columns of Y to unit norm, so metres and radians,
+    newtons and newton-metres weigh alike); ``method``: ``"none"`` (least squares; a rank-deficient set
+    is refused with its rank and condition number), ``"tsvd"`` (singular values below ``reg`` σ_max
+    dropped) or ``"tikhonov"`` (filter σ/(σ² + λ²), λ = ``reg`` σ_max)."""
+    Y, u = np.asarray(Y, complex), np.asarray(u, complex)
+    if method not in METHODS:
+        raise InputError(f"blocked forces: method {method!r}; use one of {', '.join(METHODS)}")
+    if Y.ndim != 3 or u.ndim != 3 or Y.shape[:2] != u.shape[:2]:
+        raise InputError(f"blocked forces: FRFs {Y.shape} (n_f, m, n) and responses {u.shape} (n_f, m, n_loads) "
+                         "do not match")
+    n_f, m, n = Y.shape
+    if m < n:
+        raise InputError(f"blocked forces: {m} indicator DOFs for {n} unknowns; need at least as many indicators")
+    if not (np.isfinite(reg) and reg >= 0) or (method != "none" and reg == 0):
+        raise InputError(f"blocked forces: regularisation {reg!r} must be > 0 for {method}")
+    r = np.linalg.norm(Y, axis=2)  # (n_f, m)
+    c = np.linalg.norm(Y, axis=1)  # (n_f, n)
+    if np.any(r == 0) or np.any(c == 0):
+        raise InputError("blocked forces: an indicator sees none of the interface forces, or a force reaches no "
+                         "indicator (a zero row or column of the FRF matrix)")
+    Ys = Y / r[:, :, None] / c[:, None, :]
+    Uu, s, Vh = np.linalg.svd(Ys, full_matrices=False)
+    rank = np.sum(s >= RANK_TOL * s[:, :1], axis=1)
+    cond = s[:, 0] / np.maximum(s[:, -1], 1e-300)
+    if method == "none":
+        bad = np.flatnonzero(rank < n)
+        if bad.size:
+            k = bad[0]
+            raise InputError(f"blocked forces: the indicator set is rank-deficient (rank {rank[k]} of {n} unknowns, "
+                             f"condition number {cond[k]:.3g}) at line {k} of {n_f}: add or move indicators, or "
+                             "regularise (tsvd, tikhonov)")
+        filt = 1.0 / s
+        kept = np.full(n_f, n)
+    elif method == "tsvd":
+        keep = s >= reg * s[:, :1]
+        filt = np.where(keep, 1.0 / s, 0.0)
+        kept = keep.sum(axis=1)
+    else:
+        lam = reg * s[:, :1]
+        filt = s / (s**2 + lam**2)
+        kept = np.full(n_f, n)
+    us = u / r[:, :, None]
+    Fs = np.einsum("fkn,fk,fmk,fml->fnl", np.conj(Vh), filt, np.conj(Uu), us)  # V diag(filt) Uᴴ u
+    F = Fs / c[:, :, None]
+    return Identification(F, cond, rank, kept, method, float(reg))
+
+
+def relative_error(Y, F, u) -> np.ndarray:
+    """Per line ‖Y F − u‖ / ‖u‖ over indicators and load cases: an on-board validation on held-out
+    indicators (Y, u not used in the identification)."""
+    pred = np.einsum("fmn,fnl->fml", np.asarray(Y), np.asarray(F))
+    return np.linalg.norm(pred - u, axis=(1, 2)) / np.maximum(np.linalg.norm(u, axis=(1, 2)), 1e-300)

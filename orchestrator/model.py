@@ -257,6 +257,68 @@ class System:
         ntf = None if self.ntf is None else self.ntf.at(self.f_hz, self.components[rec].interfaces)
         return SystemResult(response, rec, coupling.paths(rec), P, ntf, None if self.ntf is None else self.ntf.targets)
 
+    # -- blocked forces (component-based TPA) -------------------------------------------------------
+    def _component(self, name: str, what: str):
+        if name not in self.components:
+            raise InputError(f"{what} {name!r} is not a component of {self.spec.name!r} ({', '.join(self.components)})")
+        return self.components[name]
+
+    def dofs(self, ref: str) -> np.ndarray:
+        """Global DOF indices of ``COMPONENT.INTERFACE`` (its six DOFs) or ``COMPONENT.INTERFACE.DOF``
+        (one of ux, uy, uz, rx, ry, rz), global axes."""
+        from components.contract import DOF_NAMES
+
+        comp_name, _, rest = str(ref).partition(".")
+        iface, _, dof = rest.partition(".")
+        comp = self._component(comp_name, "indicator component")
+        match = [i for i in comp.interfaces if i.name == iface]
+        if not match:
+            raise InputError(f"indicator {ref!r}: {comp_name!r} has no interface {iface!r} "
+                             f"({', '.join(i.name for i in comp.interfaces)})")
+        if dof and dof not in DOF_NAMES:
+            raise InputError(f"indicator {ref!r}: DOF {dof!r} is not one of {', '.join(DOF_NAMES)}")
+        i = match[0]
+        idx = self._coupling().maps[comp_name][i.start:i.start + i.size]
+        return idx[[DOF_NAMES.index(dof)]] if dof else idx
+
+    def blocked_forces(self, source: str) -> np.ndarray:
+        """F_bl (n_f, nb, n_loads) of component ``source`` at its interfaces, global axes: the force its
+        operation puts on rigidly held interfaces, −T′ (Eq 5.1 at U = 0) — a property of the source alone."""
+        self._component(source, "source")
+        return -self.parts(self._coupling())[source][1]
+
+    def receptance(self, source: str, indicators) -> np.ndarray:
+        """Y (n_f, m, nb): the assembled system's response at the indicator DOFs (``COMPONENT.INTERFACE``
+        names, six DOFs each) to unit forces at ``source``'s interface DOFs, global axes."""
+        self._component(source, "source")
+        rows = np.concatenate([self.dofs(r) for r in indicators])
+        coupling = self._coupling()
+        Dg, _ = coupling.assemble(self.parts(coupling))
+        cols = coupling.maps[source]
+        B = np.zeros((Dg.shape[0], Dg.shape[1], len(cols)), complex)
+        B[:, cols, np.arange(len(cols))] = 1.0
+        return np.linalg.solve(Dg, B)[:, rows, :]
+
+    def evaluate_blocked(self, source: str, F_bl) -> SystemResult:
+        """The system driven by blocked forces ``F_bl`` (n_f, nb, n_loads; global axes) at ``source``'s
+        interfaces in place of the source's own load: U = Y F_bl. With F_bl = :meth:`blocked_forces` this
+        is :meth:`evaluate`; with a receiver side changed (another body, turned bushings) it is the
+        source's response there — the reason blocked forces exist."""
+        coupling = self.coupling = self._coupling()
+        parts = dict(self.parts(coupling))
+        D, T = parts[source]
+        F_bl = np.asarray(F_bl, complex)
+        if F_bl.shape != T.shape:
+            raise InputError(f"blocked forces of {source!r}: shape {F_bl.shape}, expected {T.shape} (lines, "
+                             "interface DOFs, loads)")
+        parts[source] = (D, -F_bl)
+        U = coupling.solve(parts, self.f_hz)
+        response = Response(coupling, self.f_hz, [ld.name for ld in self.spec.loads], U, parts)
+        rec = self.spec.receiver
+        P = response.power_into(rec).reshape(len(self.f_hz), -1, 6, U.shape[-1])
+        ntf = None if self.ntf is None else self.ntf.at(self.f_hz, self.components[rec].interfaces)
+        return SystemResult(response, rec, coupling.paths(rec), P, ntf, None if self.ntf is None else self.ntf.targets)
+
     def close(self):
         for c in self.components.values():
             c.close()

@@ -320,6 +320,53 @@ def test_target_contributions_add_up_as_phasors(model, nominal):
     assert np.array_equal(res.power_total, nominal.power_total)
 
 
+def test_blocked_forces_identified_in_situ_predict_another_assembly(system_file, model, tmp_path, capsys):
+    """uci tpa on the coarse suspension, the arm the source, the body with a (synthetic) NTF: the model's
+    blocked forces (−T of the arm) drive any assembly exactly; identified from 21 indicator DOFs without
+    noise they are the model's, and predict the power and target SPL of the assembly with bushing 2 turned
+    30° to round-off; with 1 % noise the plain inverse misses by dB, Tikhonov (λ = 0.1 σ_max) predicts the
+    turned assembly's band levels within 1.5 dB and beats the plain inverse on the held-out DOFs."""
+    from components.formats.ntf import write_ntf
+    from components.tpa import NoiseTransferFunctions
+    from orchestrator.cli import main
+
+    f = model.f_hz
+    rng = np.random.default_rng(11)
+    H = 1e-2 * (rng.normal(size=(len(f), 1, 12)) + 1j * rng.normal(size=(len(f), 1, 12)))
+    write_ntf(NoiseTransferFunctions(f, ["driver_ear"], ["mount1", "mount2"], H), tmp_path / "ntf.csv")
+    text = system_file.read_text().replace('model = "car_body"', 'model = "car_body"\nntf = "ntf.csv"')
+    (tmp_path / "a.toml").write_text(text)
+    (tmp_path / "b.toml").write_text(text.replace("angles_deg = [0.0, 90.0, 0.0]", "angles_deg = [0.0, 90.0, 30.0]"))
+    args = ["tpa", str(tmp_path / "a.toml"), "--source", "arm", "--transfer", str(tmp_path / "b.toml"),
+            "--indicators", "car.mount1,car.mount2,arm.eye1,arm.eye2.ux,arm.eye2.uy,arm.eye2.uz",
+            "--validate", "arm.eye2.rx,arm.eye2.ry,arm.eye2.rz", "--no-progress"]
+
+    def run(out, *extra):
+        assert main(args + ["--out", str(tmp_path / out), *extra]) == 0
+        capsys.readouterr()
+        with open(tmp_path / out / "tpa_transfer.csv") as fh:
+            rows = list(csv.DictReader(fh))
+        with open(tmp_path / out / "identification.csv") as fh:
+            ident = list(csv.DictReader(fh))
+        return rows, ident
+
+    rows, ident = run("exact", "--method", "none")
+    assert {r["assembly"] for r in rows} == {"coarse-suspension"} and len(rows) == 8  # both systems share a name
+    assert max(abs(float(r["difference_db"])) for r in rows) < 1e-6
+    assert max(float(r["f_bl_error_rel"]) for r in ident) < 1e-8
+    rows, ident = run("noisy", "--noise", "0.01", "--method", "none")
+    assert max(abs(float(r["difference_db"])) for r in rows) > 2.0
+    plain = np.median([float(r["validation_error_rel"]) for r in ident])
+    rows, ident = run("tikhonov", "--noise", "0.01", "--method", "tikhonov", "--reg", "0.1")
+    turned = [r for r in rows[len(rows) // 2:]]
+    assert max(abs(float(r["difference_db"])) for r in turned) < 1.5, turned
+    assert np.median([float(r["validation_error_rel"]) for r in ident]) < 0.1 * plain
+    for name in ("blocked_forces.h5", "blocked_forces.png"):
+        assert (tmp_path / "tikhonov" / name).stat().st_size > 0
+    assert main(args[:-1] + ["--indicators", "car.mount1", "--out", str(tmp_path / "few"), "--no-progress"]) == 2
+    assert "6 indicator DOFs for 12 unknowns" in capsys.readouterr().err and not (tmp_path / "few").exists()
+
+
 def test_run_cli_outputs(system_file, tmp_path):
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(system_file), "--out", str(out),

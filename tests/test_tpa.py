@@ -178,3 +178,24 @@ def test_bad_target_input(springs, edit, match, capsys):
     err = capsys.readouterr().err
     assert match in err and err.count("uci: error:") == 1, err
     assert not (d / "o").exists()
+
+
+def test_identification_reports_rank_and_regularises():
+    from components.tpa import identify_blocked_forces, relative_error
+
+    rng = np.random.default_rng(2)
+    Y = rng.normal(size=(4, 10, 3)) + 1j * rng.normal(size=(4, 10, 3))
+    F = rng.normal(size=(4, 3, 1)) + 1j * rng.normal(size=(4, 3, 1))
+    u = np.einsum("fmn,fnl->fml", Y, F)
+    for method in ("none", "tsvd", "tikhonov"):
+        r = identify_blocked_forces(Y, u, method, 1e-9)
+        assert np.abs(r.F - F).max() < 1e-8 and np.all(r.rank == 3)
+    assert np.all(relative_error(Y, F, u) < 1e-14)
+    Y[:, :, 2] = Y[:, :, 1]  # two unknowns no indicator can tell apart
+    with pytest.raises(InputError, match=r"rank-deficient \(rank 2 of 3 unknowns, condition number"):
+        identify_blocked_forces(Y, u, "none")
+    r = identify_blocked_forces(Y, u, "tsvd", 1e-6)
+    assert np.all(r.kept == 2)
+    with pytest.raises(InputError, match="at least as many indicators"):
+        identify_blocked_forces(Y[:, :2], u[:, :2], "none")
+
