@@ -23,6 +23,8 @@ import numpy as np
 from components.coupling import PLACEMENT_PARAMS
 from components.errors import InputError
 
+from components.tpa import spl_db
+
 from .io import all_or_nothing, atomic_path, final_path, parse_range
 
 
@@ -46,11 +48,13 @@ def grid(varies) -> list[dict]:
 
 
 def evaluate_points(model, points: list[dict]) -> dict:
-    """Power into the receiver for each point (the system's placements/parameters are set per point)."""
+    """Power into the receiver for each point (the system's placements/parameters are set per point) and,
+    when the receiver has noise transfer functions, the target pressures (``target_pressure``,
+    (n_points, n_f, n_targets, n_loads) complex Pa)."""
     base = dict(model.placements)
     tuned = {c for pt in points for (c, p) in pt if p not in PLACEMENT_PARAMS}
     before = {c: model.components[c].tunable_parameters() for c in tuned if c in model.components}
-    tot, path, dof = [], [], []
+    tot, path, dof, pressure = [], [], [], []
     try:
         for pt in points:
             model.placements = dict(base)
@@ -61,13 +65,18 @@ def evaluate_points(model, points: list[dict]) -> dict:
                 model.set_parameters(comp, values)
             res = model.evaluate(check=False)
             tot.append(res.power_total), path.append(res.power_path), dof.append(res.power_dof)
+            if res.ntf is not None:
+                pressure.append(res.target_pressure()[0])
     finally:  # leave the model as it was: placements and the varied components' parameters
         model.placements = base
         for c, values in before.items():
             if model.components[c].tunable_parameters() != values:
                 model.components[c].set_parameters(values)
                 model.refresh([c])
-    return {"power_total": np.array(tot), "power_path": np.array(path), "power_dof": np.array(dof)}
+    out = {"power_total": np.array(tot), "power_path": np.array(path), "power_dof": np.array(dof)}
+    if pressure:
+        out["target_pressure"] = np.array(pressure)
+    return out
 
 
 _WORKER_MODEL = None
@@ -118,6 +127,9 @@ def _key(model, points, chunk_size: int) -> str:
         h.update(np.ascontiguousarray(D).tobytes())
         h.update(np.ascontiguousarray(T).tobytes())
         h.update(np.asarray(pl.position, float).tobytes() + np.asarray(pl.angles_deg, float).tobytes())
+    if getattr(model, "ntf", None) is not None:  # the targets' NTFs, as evaluated
+        h.update(json.dumps(model.ntf.targets).encode())
+        h.update(np.ascontiguousarray(model.ntf.at(model.f_hz, model.components[model.spec.receiver].interfaces)).tobytes())
     h.update(json.dumps([[[c, p, float(v)] for (c, p), v in pt.items()] for pt in points]).encode())
     return h.hexdigest()[:16]
 
@@ -214,13 +226,17 @@ def write_outputs(out, model, varies, points, res) -> list[str]:
     paths = [p[1] for p in model.paths]
     names = [parameter_column(c, p) for c, p, _ in varies]
     vals = np.array([[pt[(c, p)] for c, p, _ in varies] for pt in points])
+    targets = list(model.ntf.targets) if "target_pressure" in res else []
+    spl = spl_db(res["target_pressure"]) if targets else None  # (n_points, n_f, n_targets, n_loads)
     with atomic_path(f"{out}/sweep.csv") as tmp:
         with open(tmp, "w") as fh:
-            fh.write(",".join(names + ["load", "frequency_hz", "power_total_w"] + [f"power_{p}_w" for p in paths]) + "\n")
+            fh.write(",".join(names + ["load", "frequency_hz", "power_total_w"] + [f"power_{p}_w" for p in paths]
+                              + [f"spl_{t}_db" for t in targets]) + "\n")
             for li, load in enumerate(loads):
                 for k in range(len(points)):
                     pre = ",".join(f"{v:.10g}" for v in vals[k]) + f",{load},"
-                    block = np.column_stack([f, res["power_total"][k, :, li], res["power_path"][k, :, :, li]])
+                    block = np.column_stack([f, res["power_total"][k, :, li], res["power_path"][k, :, :, li]]
+                                            + ([spl[k, :, :, li]] if targets else []))
                     np.savetxt(fh, block, fmt=pre.replace("%", "%%") + ",".join(["%.10g"] * block.shape[1]))
     with atomic_path(f"{out}/sweep.h5") as tmp:
         with h5py.File(tmp, "w") as h:
@@ -230,7 +246,10 @@ def write_outputs(out, model, varies, points, res) -> list[str]:
             h.attrs["loads"] = np.array(loads, dtype="S")
             h.attrs["paths"] = np.array(paths, dtype="S")
             for k, v in res.items():
-                h[k + "_w"] = v
+                h[k + ("_pa" if k == "target_pressure" else "_w")] = v
+            if targets:
+                h.attrs["targets"] = np.array(targets, dtype="S")
+                h["spl_db"] = spl
     fig, axes = plt.subplots(2, len(loads), figsize=(6.5 * len(loads), 8), squeeze=False)
     for li, load in enumerate(loads):
         ax = axes[0, li]

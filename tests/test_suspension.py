@@ -367,6 +367,42 @@ def test_blocked_forces_identified_in_situ_predict_another_assembly(system_file,
     assert "6 indicator DOFs for 12 unknowns" in capsys.readouterr().err and not (tmp_path / "few").exists()
 
 
+def test_targets_in_sweeps_and_the_orientation_study(model, tmp_path):
+    """With NTFs on the body, sweep points carry the target pressure (equal to a direct run's), sweep.csv
+    its SPL column, the orientation study a band-SPL table; a changed NTF never reuses old chunks."""
+    from components.tpa import NoiseTransferFunctions, spl_db
+    from orchestrator import sweep
+    from orchestrator.studies import orientation
+
+    f = model.f_hz
+    rng = np.random.default_rng(3)
+    H = 1e-2 * (rng.normal(size=(len(f), 1, 12)) + 1j * rng.normal(size=(len(f), 1, 12)))
+    pts = [{("bushing2", "angle_z"): a} for a in (0.0, 40.0)]
+    try:
+        model.ntf = NoiseTransferFunctions(f, ["driver_ear"], ["mount1", "mount2"], H)
+        res = sweep.run_points(model, pts, str(tmp_path / "s"), chunk_size=1, workers=1, progress=False)
+        model.set_parameter("bushing2", "angle_z", 40.0)
+        direct = model.evaluate().target_pressure()[0]
+        model.set_parameter("bushing2", "angle_z", 0.0)
+        assert np.abs(res["target_pressure"][1] - direct).max() <= 1e-12 * np.abs(direct).max()
+        model.ntf = NoiseTransferFunctions(f, ["driver_ear"], ["mount1", "mount2"], 2 * H)
+        again = sweep.run_points(model, pts, str(tmp_path / "s"), chunk_size=1, workers=1, progress=False)
+        assert np.allclose(again["target_pressure"], 2 * res["target_pressure"])
+        files = sweep.write_outputs(str(tmp_path), model, [("bushing2", "angle_z", None)], pts, again)
+        assert "sweep.csv" in files
+        with open(tmp_path / "sweep.csv") as fh:
+            rows = list(csv.DictReader(fh))
+        assert np.isclose(float(rows[1]["spl_driver_ear_db"]), spl_db(again["target_pressure"][0, 1, 0, 0]))
+        opts, labels = orientation.points(model, angles=[0.0, 45.0])
+        ores = sweep.run_points(model, opts, str(tmp_path / "o"), chunk_size=4, workers=1, progress=False)
+        files = orientation.write_outputs(str(tmp_path / "o"), model, labels, ores, model.evaluate())
+        assert "orientation_targets.csv" in files
+        with open(tmp_path / "o" / "orientation_targets.csv") as fh:
+            assert len(list(csv.DictReader(fh))) == len(opts) * 2  # points × loads, one target
+    finally:
+        model.ntf = None
+
+
 def test_run_cli_outputs(system_file, tmp_path):
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(system_file), "--out", str(out),

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from components.contract import DOF_NAMES
+from components.tpa import band_level_db, spl_db
 
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
 from ..plotting import pyplot
@@ -221,10 +222,22 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
             h.attrs["loads"] = np.array(loads, dtype="S")
             h.attrs["paths"] = np.array(paths, dtype="S")
             for k, v in res.items():
-                h[k + "_w"] = v
+                h[k + ("_pa" if k == "target_pressure" else "_w")] = v
+            if "target_pressure" in res:
+                h.attrs["targets"] = np.array(nominal.targets, dtype="S")
+                h["spl_db"] = spl_db(res["target_pressure"])  # (n_points, n_f, n_targets, n_loads)
             h["nominal/power_total_w"] = nominal.power_total
             h["nominal/power_dof_w"] = nominal.power_dof
     files = ["orientation.csv", "orientation_summary.csv", "orientation.h5"]
+    if "target_pressure" in res:  # each target's band SPL per angle, unweighted and A-weighted
+        L = spl_db(res["target_pressure"])
+        LA = spl_db(np.moveaxis(res["target_pressure"], 1, 0), a_weighted=True, f_hz=f)
+        rows = [[load, fam[k], ang[k], t, float(band_level_db(L[k, :, ti, li])), float(band_level_db(LA[:, k, ti, li]))]
+                for li, load in enumerate(loads) for k in range(n_pt) for ti, t in enumerate(nominal.targets)]
+        write_csv(f"{out}/orientation_targets.csv", ["excitation", "angle_name", "angle_deg", "target",
+                                                     f"band_spl_db_{f[0]:g}_{f[-1]:g}hz",
+                                                     f"band_spl_dba_{f[0]:g}_{f[-1]:g}hz"], rows)
+        files.append("orientation_targets.csv")
 
     # Fig 5.3: power vs frequency for all angles, per family; nominal dashed
     colours = {"omega1x": "tab:blue", "omega1y": "tab:green", "omega2y": "tab:grey", "omega2z": "tab:red"}

@@ -1,0 +1,66 @@
+"""Cost of targets: ``uci run suspension`` and the full orientation study (240 000 coupled solves), each
+without and with one target on the body (a tabulated NTF), end to end in fresh processes.
+
+Targets: the target outputs add ≤ 20 % to ``uci run``; the orientation study with one target ≤ 1.5 × its
+time without. Prints the ratios measured in this run; results in benchmarks/results/tpa.txt. The NTF is
+synthetic (seeded random p/F of 1e-2 Pa/N magnitude on the body's two mounts): the cost does not depend
+on its values. Component reductions come from the disk cache (``UCI_CACHE``) when present.
+
+    python benchmarks/tpa_benchmark.py
+"""
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def timed(cmd) -> tuple[float, str]:
+    t = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        sys.exit(proc.stderr)
+    return time.perf_counter() - t, proc.stdout
+
+
+def main() -> None:
+    argparse.ArgumentParser(description=__doc__).parse_args()
+    from components.formats.ntf import write_ntf
+    from components.tpa import NoiseTransferFunctions
+    from orchestrator.system import load_system, resolve
+
+    uci = [sys.executable, "-m", "orchestrator.cli"]
+    spec = load_system("suspension")
+    f = spec.frequencies
+    rng = np.random.default_rng(0)
+    H = 1e-2 * (rng.normal(size=(len(f), 1, 12)) + 1j * rng.normal(size=(len(f), 1, 12)))
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        write_ntf(NoiseTransferFunctions(f, ["driver_ear"], ["mount1", "mount2"], H), tmp / "ntf.h5")
+        text = Path(resolve("suspension")).read_text()
+        (tmp / "with_target.toml").write_text(text.replace('model = "car_body"', f'model = "car_body"\nntf = "{tmp / "ntf.h5"}"', 1))
+        timed(uci + ["run", "suspension", "--out", str(tmp / "warm"), "--no-progress"])  # fill the cache
+        t_run, _ = timed(uci + ["run", "suspension", "--out", str(tmp / "r0"), "--no-progress"])
+        t_run_t, _ = timed(uci + ["run", str(tmp / "with_target.toml"), "--out", str(tmp / "r1"), "--no-progress"])
+        t_or, _ = timed(uci + ["orientation-study", "--out", str(tmp / "o0"), "--no-progress"])
+        t_or_t, _ = timed(uci + ["orientation-study", "--system", str(tmp / "with_target.toml"), "--out",
+                                 str(tmp / "o1"), "--no-progress"])
+    lines = ["targets (one target on the body, synthetic NTF), end to end:",
+             f"  uci run suspension:            {t_run:6.1f} s; with the target {t_run_t:6.1f} s; "
+             f"ratio {t_run_t / t_run:4.2f} (target ≤ 1.20)",
+             f"  orientation study:             {t_or:6.1f} s; with the target {t_or_t:6.1f} s; "
+             f"ratio {t_or_t / t_or:4.2f} (target ≤ 1.50)"]
+    text = "\n".join(lines)
+    print(text)
+    res = Path(__file__).with_name("results")
+    res.mkdir(exist_ok=True)
+    (res / "tpa.txt").write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
