@@ -182,7 +182,8 @@ def load_system(system: str) -> SystemSpec:
         w = f"{where}: component {name!r}"
         if not isinstance(c, dict):
             raise InputError(f"{w}: must be a table")
-        extra = set(c) - {"model", "fmu", "file", "parameters", "placement", "sha256", "ntf"}
+        extra = set(c) - {"model", "fmu", "file", "parameters", "placement", "sha256", "ntf", "ntf_interface_nodes",
+                          "ntf_target_nodes"}
         if extra:
             raise InputError(f"{w}: unknown key(s) {sorted(extra)}")
         given = [k for k in ("model", "fmu", "file") if k in c]
@@ -209,10 +210,16 @@ def load_system(system: str) -> SystemSpec:
 
             if not isinstance(c["ntf"], str):
                 raise InputError(f"{w}: ntf = {c['ntf']!r}: expected a path (a string) to an NTF table")
+            maps = [c.get(k) for k in ("ntf_interface_nodes", "ntf_target_nodes")]
+            for k, v in zip(("ntf_interface_nodes", "ntf_target_nodes"), maps):
+                if v is not None and not isinstance(v, dict):
+                    raise InputError(f"{w}: {k} = {v!r}: expected a table {{name = UFF node, …}}")
             try:
-                spec.ntf = read_ntf(os.path.join(base, c["ntf"]))
+                spec.ntf = read_ntf(os.path.join(base, c["ntf"]), *maps)
             except InputError as exc:
                 raise InputError(f"{w}: ntf: {exc}") from None
+        elif "ntf_interface_nodes" in c or "ntf_target_nodes" in c:
+            raise InputError(f"{w}: ntf_interface_nodes/ntf_target_nodes belong to a UFF58 ntf table")
         pl = c.get("placement", {})
         if not isinstance(pl, dict) or set(pl) - {"position", "angles_deg"}:
             raise InputError(f"{w}: placement must be {{position = [x, y, z], angles_deg = [ax, ay, az]}}")

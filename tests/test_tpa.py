@@ -70,6 +70,44 @@ def test_ntf_files_round_trip_and_interpolate(tmp_path):
         read_ntf(tmp_path / "short.csv")
 
 
+def _write_uff(path, ntf, nodes, targets_nodes, reciprocal=(), skip=()):
+    import pyuff
+
+    recs = []
+    for t, target in enumerate(ntf.targets):
+        for j in range(ntf.H.shape[2]):
+            if (t, j) in skip:
+                continue
+            node, d = nodes[ntf.interfaces[j // 6]], j % 6 + 1
+            sign = -1 if j % 4 == 3 else 1  # some sensors mounted the other way round
+            ends = dict(rsp_node=targets_nodes[target], rsp_dir=1, ref_node=node, ref_dir=sign * d)
+            if (t, j) in reciprocal:
+                ends = dict(rsp_node=node, rsp_dir=sign * d, ref_node=targets_nodes[target], ref_dir=1)
+            recs.append(pyuff.prepare_58(binary=1, func_type=4, data=sign * ntf.H[:, t, j], x=ntf.f_hz,
+                                         id1=f"{target}/{j}", ordinate_spec_data_type=15, abscissa_spec_data_type=18,
+                                         orddenom_spec_data_type=13, **ends))
+    pyuff.UFF(str(path)).write_sets(recs, mode="add")
+
+
+def test_measured_ntfs_from_uff58(tmp_path):
+    """UFF58 records, direct and reciprocal, signs from the direction codes: the same table; a missing
+    record is named."""
+    f = np.array([0.0, 100.0, 200.0, 400.0])
+    ntf = _ntf(f, ("driver_ear", "rear"), ("mount1", "mount2"))
+    nodes, tnodes = {"mount1": 101, "mount2": 102}, {"driver_ear": 1, "rear": 2}
+    _write_uff(tmp_path / "n.uff", ntf, nodes, tnodes, reciprocal={(0, 3), (1, 8), (1, 11)})
+    back = read_ntf(tmp_path / "n.uff", nodes, tnodes)
+    assert back.targets == ntf.targets and back.interfaces == ntf.interfaces
+    assert np.abs(back.H - ntf.H).max() <= 1e-12 * np.abs(ntf.H).max()
+    _write_uff(tmp_path / "part.uff", ntf, nodes, tnodes, skip={(1, 7)})
+    with pytest.raises(InputError, match="no record for target 'rear' from mount2.fy"):
+        read_ntf(tmp_path / "part.uff", nodes, tnodes)
+    with pytest.raises(InputError, match="needs the UFF node numbers"):
+        read_ntf(tmp_path / "n.uff")
+    with pytest.raises(InputError, match="not a target and an interface"):
+        read_ntf(tmp_path / "n.uff", {"mount1": 101, "mount2": 103}, tnodes)
+
+
 # two lumped spring-masses on one UCI: s1 pushed along x, s2 the receiver with an NTF to one target
 K1, M1, K2, M2, ETA = 1.0e6, 2.0, 3.0e6, 0.5, 0.05
 SYSTEM = """
@@ -137,6 +175,21 @@ def test_single_path_chain_against_its_closed_form(springs):
         share = sum(float(r["projected_share"]) for r in csv.DictReader(fh)
                     if r["target"] == "rear" and r["band_lo_hz"] == "10.0")
     assert np.isclose(share, 1.0)
+
+
+def test_uff58_ntf_in_a_system_file(springs):
+    from orchestrator.model import build_system
+
+    d, ntf = springs
+    _write_uff(d / "ntf.uff", ntf, {"a": 7}, {"driver_ear": 1, "rear": 2})
+    text = (d / "sys.toml").read_text().replace(
+        'ntf = "ntf.csv"', 'ntf = "ntf.uff"\nntf_interface_nodes = { a = 7 }\nntf_target_nodes = { driver_ear = 1, rear = 2 }')
+    (d / "uff.toml").write_text(text)
+    m = build_system(str(d / "uff.toml"), progress=False)
+    m2 = build_system(str(d / "sys.toml"), progress=False)
+    p1, p2 = m.evaluate().target_pressure()[0], m2.evaluate().target_pressure()[0]
+    m.close(), m2.close()
+    assert np.abs(p1 - p2).max() <= 1e-12 * np.abs(p2).max()
 
 
 def test_ntf_is_in_the_receivers_own_axes(springs):

@@ -1,5 +1,10 @@
 """Noise transfer function tables (:class:`components.tpa.NoiseTransferFunctions`): CSV and HDF5.
 
+UFF58 (measured, :func:`read_ntf_uff58`): one record per target and input DOF, the response a microphone at
+the target's node per force or moment at an interface node and direction (1–3 forces, 4–6 moments; signs
+from the direction codes); a record measured reciprocally — its reference at the target's node, its
+response at the interface — is read as the same p/F.
+
 CSV: ``frequency_hz`` and, per target, interface and input DOF, ``<target>.<interface>.<dof>_re`` and
 ``_im`` (DOF fx, fy, fz [Pa/N], mx, my, mz [Pa/(N·m)]), e.g. ``driver_ear.mount1.fz_re``. HDF5: datasets
 ``frequency_hz`` (n_f) and complex ``H`` (n_f, n_targets, 6 n_interfaces), attributes ``targets`` and
@@ -27,16 +32,77 @@ def columns(targets, interfaces) -> list[str]:
     return [f"{t}.{i}.{d}_{part}" for t in targets for i in interfaces for d in DOF_NAMES for part in ("re", "im")]
 
 
-def read_ntf(path) -> NoiseTransferFunctions:
-    """An NTF table from ``.csv`` or ``.h5``/``.hdf5``."""
+def read_ntf(path, interface_nodes: dict | None = None, target_nodes: dict | None = None) -> NoiseTransferFunctions:
+    """An NTF table from ``.csv``, ``.h5``/``.hdf5`` or ``.uff``/``.unv`` (UFF58, with the UFF node numbers
+    of the receiver's interfaces and of the targets: :func:`read_ntf_uff58`)."""
     path = os.fspath(path)
     if not os.path.isfile(path):
         raise InputError(f"{path}: NTF table not found")
+    if path.lower().endswith((".uff", ".unv")):
+        if not interface_nodes or not target_nodes:
+            raise InputError(f"{path}: a UFF58 NTF table needs the UFF node numbers of the receiver's interfaces "
+                             "(ntf_interface_nodes = {mount1 = 101, …}) and of the targets (ntf_target_nodes = "
+                             "{driver_ear = 1, …})")
+        return read_ntf_uff58(path, interface_nodes, target_nodes)
+    if interface_nodes or target_nodes:
+        raise InputError(f"{path}: node numbers are for UFF58 tables only")
     if path.lower().endswith((".h5", ".hdf5")):
         return _read_hdf5(path)
     if path.lower().endswith(".csv"):
         return _read_csv(path)
-    raise InputError(f"{path}: unknown NTF table type (use .csv or .h5)")
+    raise InputError(f"{path}: unknown NTF table type (use .csv, .h5 or .uff)")
+
+
+def _nodes(path, mapping: dict, what: str) -> dict[int, str]:
+    out = {}
+    for name, node in mapping.items():
+        if isinstance(node, bool) or not isinstance(node, int):
+            raise InputError(f"{path}: {what} node of {name!r} = {node!r}: expected a whole number")
+        if node in out:
+            raise InputError(f"{path}: {what}s {out[node]!r} and {name!r} share the UFF node {node}")
+        out[int(node)] = str(name)
+    return out
+
+
+def read_ntf_uff58(path, interface_nodes: dict, target_nodes: dict) -> NoiseTransferFunctions:
+    """Measured NTFs from UFF58 records (pyuff): pressure at a target's node per force or moment at an
+    interface node and direction (1–3 forces, 4–6 moments, signs from the direction codes), or measured
+    reciprocally (reference at the target, response at the interface: read as the same p/F). Every target
+    needs all six DOFs of every interface; the records' lines are kept as measured."""
+    from .uff import read_records
+
+    path = os.fspath(path)
+    records = read_records(path)
+    ifaces, tgts = _nodes(path, interface_nodes, "interface"), _nodes(path, target_nodes, "target")
+    shared = sorted(set(ifaces) & set(tgts))
+    if shared:
+        raise InputError(f"{path}: UFF node(s) {shared} are both an interface and a target")
+    targets, interfaces = list(tgts.values()), list(ifaces.values())
+    f = np.asarray(records[0]["x"], float)
+    H = np.zeros((len(f), len(targets), 6 * len(interfaces)), complex)
+    seen = np.zeros(H.shape[1:], bool)
+    for s in records:
+        rn, rd, qn, qd = (int(s[k]) for k in ("rsp_node", "rsp_dir", "ref_node", "ref_dir"))
+        if rn in tgts and qn in ifaces:
+            tgt, iface, code = tgts[rn], ifaces[qn], qd
+        elif qn in tgts and rn in ifaces:  # reciprocal measurement: the source at the target
+            tgt, iface, code = tgts[qn], ifaces[rn], rd
+        else:
+            raise InputError(f"{path}: record {s.get('id1', '')!r}: nodes {rn} (response) and {qn} (reference) are "
+                             f"not a target and an interface (targets {sorted(tgts)}, interfaces {sorted(ifaces)})")
+        if abs(code) not in range(1, 7):
+            raise InputError(f"{path}: record {s.get('id1', '')!r}: interface direction {code} is not ±1 … ±6")
+        if len(s["x"]) != len(f) or not np.allclose(s["x"], f):
+            raise InputError(f"{path}: records have different frequency axes")
+        t, j = targets.index(tgt), 6 * interfaces.index(iface) + abs(code) - 1
+        H[:, t, j] = np.sign(code) * np.asarray(s["data"], complex)
+        seen[t, j] = True
+    missing = np.argwhere(~seen)
+    if len(missing):
+        t, j = missing[0]
+        raise InputError(f"{path}: no record for target {targets[t]!r} from {interfaces[j // 6]}.{DOF_NAMES[j % 6]} "
+                         "(every target needs all six DOFs of every interface)")
+    return NoiseTransferFunctions(f, targets, interfaces, H, source=path)
 
 
 def _read_csv(path) -> NoiseTransferFunctions:
