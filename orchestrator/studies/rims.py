@@ -113,7 +113,10 @@ def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, f
     for n in tqdm(names, desc="rims", unit="rim", disable=not progress):
         d = rim.design(n)
         sub = rim.build(d, n_theta=n_theta, h=mesh_size, patch=patch, h_patch=patch_mesh)
-        k = rim.flange_stiffness(sub, d, np.concatenate([[0.0], f]), patch=patch)
+        # modes up to 10 × fmax (at least 1 kHz); the static residual carries the rest, to O((f/f_c)²):
+        # 0.08 % at 100 Hz against modes to 3 kHz (docs/rim.md)
+        k = rim.flange_stiffness(sub, d, np.concatenate([[0.0], f]), patch=patch,
+                                 freq_limit=max(10.0 * float(f[-1]), 1000.0))
         k0 = float(np.mean(k[0].real))
         dyn[n] = np.abs(k[1:]).mean(axis=1)
         label, m_tab, k_tab = TABLE_6_1[n]
