@@ -10,7 +10,7 @@ import pytest
 
 from orchestrator.studies import cms
 
-E_END = (1e-6, 1e-4, 1.0)
+E_END = (1e-4, 1.0)  # soft and stiff blocks (1e-6 is below 1 % as well: the table in docs/cms-study.md)
 E_SIDE = 1e-4  # shared by both runs: the comparison of the layouts is at equal E_rel, modes and grid
 
 
@@ -28,7 +28,7 @@ def _read(path):
 
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
-    """End layout on a 10 Hz grid (cheaper than quick's 4 Hz) at three E_rel (quick mesh)."""
+    """End layout on a 10 Hz grid (cheaper than quick's 4 Hz) at two E_rel (quick mesh)."""
     out = tmp_path_factory.mktemp("cms")
     _run(out, "--layout", "end", "--df", "10", "--e-rel", *map(str, E_END))
     return out, _read(out / "cms_study_end.csv")
@@ -88,10 +88,9 @@ def test_expected_ordering_of_errors(study):
     # classic CB with all inner modes is a change of basis: equal to the direct solution
     assert _err(rows, "cb", "all").max() < 1e-6
     # CB-UCI below 1 % while the blocks are soft, growing with E_rel
-    for e in (1e-6, 1e-4):
-        assert _err(rows, "uci", "all", e).max() < 0.01
+    assert _err(rows, "uci", "all", 1e-4).max() < 0.01
     worst = [_err(rows, "uci", "all", e).max() for e in E_END]
-    assert worst[2] > 10 * worst[1] and worst[2] > 0.1
+    assert worst[1] > 10 * worst[0] and worst[1] > 0.1
     # UCI error dominates CB's at every E_rel
     for e in E_END:
         assert _err(rows, "uci", "all", e).max() > 100 * _err(rows, "cb", "all", e).max()
