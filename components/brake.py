@@ -79,6 +79,11 @@ def combined_level_change(pressure, pressure_ref, gamma: float):
     return 10.0 * np.log10((P ** (2 / 3) + gamma * P) / (P0 ** (2 / 3) + gamma * P0))
 
 
+def band_lines(f_hz, band, what: str) -> np.ndarray:
+    """The lines of ``f_hz`` inside ``band`` (lo, hi) as a mask, or an InputError naming ``what``."""
+    return _band(f_hz, band, what)
+
+
 def _band(f, band, what, min_lines: int = 1):
     f = np.asarray(f, float)
     lo, hi = band

@@ -299,6 +299,28 @@ class System:
         B[:, cols, np.arange(len(cols))] = 1.0
         return np.linalg.solve(Dg, B)[:, rows, :]
 
+    def unit_force_response(self, point: str) -> tuple[SystemResult, np.ndarray]:
+        """The system under a unit force (or moment) at each DOF of ``point`` (``COMPONENT.INTERFACE`` or
+        one DOF of it), one "load" per DOF, no other load: (result, the DOFs' global indices). Its
+        target pressures are the system's own p/F, its ``U`` at those DOFs the driving-point receptance."""
+        coupling = self.coupling = self._coupling()
+        dofs = self.dofs(point)
+        parts = {n: (D, np.zeros(D.shape[:2] + (len(dofs),), complex)) for n, (D, _) in self.parts(coupling).items()}
+        Dg, _ = coupling.assemble(parts)
+        B = np.zeros((Dg.shape[0], Dg.shape[1], len(dofs)), complex)
+        B[:, dofs, np.arange(len(dofs))] = 1.0
+        coupling.check_regular(Dg, self.f_hz)
+        U = np.linalg.solve(Dg, B)
+        from components.contract import DOF_NAMES
+
+        names = [f"{point}.{DOF_NAMES[k % 6]}" if point.count(".") == 1 else point for k in range(len(dofs))]
+        response = Response(coupling, self.f_hz, names, U, parts)
+        rec = self.spec.receiver
+        P = response.power_into(rec).reshape(len(self.f_hz), -1, 6, U.shape[-1])
+        ntf = None if self.ntf is None else self.ntf.at(self.f_hz, self.components[rec].interfaces)
+        return (SystemResult(response, rec, coupling.paths(rec), P, ntf, None if self.ntf is None else self.ntf.targets),
+                dofs)
+
     def evaluate_blocked(self, source: str, F_bl) -> SystemResult:
         """The system driven by blocked forces ``F_bl`` (n_f, nb, n_loads; global axes) at ``source``'s
         interfaces in place of the source's own load: U = Y F_bl. With F_bl = :meth:`blocked_forces` this

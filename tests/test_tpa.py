@@ -192,6 +192,24 @@ def test_uff58_ntf_in_a_system_file(springs):
     assert np.abs(p1 - p2).max() <= 1e-12 * np.abs(p2).max()
 
 
+def test_eq34_inside_a_system_is_exact_for_one_direction(springs, capsys):
+    """Thesis Eq 3.4 from the system's own accelerations and p/a at the joint: with the push along x only
+    one direction moves, so the estimate equals the coupled answer; the target must exist."""
+    from orchestrator.cli import main
+
+    d, _ = springs
+    out = d / "eq34"
+    assert main(["brake", "system-estimate", str(d / "sys.toml"), "--point", "s2.a", "--target", "rear",
+                 "--fmin", "10", "--fmax", "400", "--out", str(out), "--no-progress"]) == 0
+    assert "(+0.00 dB" in capsys.readouterr().out
+    with open(out / "brake_estimate_system.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert max(abs(float(r["spl_eq34_push_db"]) - float(r["spl_exact_push_db"])) for r in rows) < 1e-9
+    assert main(["brake", "system-estimate", str(d / "sys.toml"), "--point", "s2.a", "--target", "cabin",
+                 "--out", str(d / "x"), "--no-progress"]) == 2
+    assert "--target 'cabin'" in capsys.readouterr().err and not (d / "x").exists()
+
+
 def test_ntf_is_in_the_receivers_own_axes(springs):
     """The receiver turned 90° about z: the push along global x is a force along its local −y, so the
     target sees −H_fy d2/(d1 + d2)."""

@@ -1,5 +1,5 @@
 """``uci brake pressure|speed|gamma|estimate``: roughness-noise laws and analyses (thesis ch. 2–3)."""
-from ..studies.brake import estimate_study, gamma_study, pressure_study, speed_study
+from ..studies.brake import estimate_study, gamma_study, pressure_study, speed_study, system_estimate_study
 
 
 def add_parser(sub) -> None:
@@ -53,3 +53,15 @@ def add_parser(sub) -> None:
     e.add_argument("--fmax", type=float, default=1000.0, help="upper end of that band (default 1000 Hz)")
     e.add_argument("--out", required=True, help="output folder")
     e.set_defaults(func=lambda a: estimate_study(a.accel, a.tf, a.out, a.tf_loaded, a.measured, a.fmin, a.fmax))
+    y = bs.add_parser("system-estimate", help="Eq 3.4 inside a system: accelerations and p/a transfer functions "
+                                              "from the system itself, against its exact target pressure")
+    y.add_argument("system", help="system file whose receiver has noise transfer functions (ntf)")
+    y.add_argument("--point", required=True, metavar="COMPONENT.INTERFACE",
+                   help="where the accelerations are taken (a calliper, a knuckle): its three translations")
+    y.add_argument("--target", default=None, help="the receiver's target (default its first)")
+    y.add_argument("--fmin", type=float, default=100.0, help="band of the level totals (default 100 Hz)")
+    y.add_argument("--fmax", type=float, default=1000.0, help="upper end of that band (default 1000 Hz)")
+    y.add_argument("--out", required=True, help="output folder")
+    y.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    y.set_defaults(func=lambda a: system_estimate_study(a.system, a.point, a.out, a.target, a.fmin, a.fmax,
+                                                         not a.no_progress))

@@ -204,3 +204,66 @@ def estimate_study(accel: str, tf: str, out: str, tf_loaded: str | None = None, 
                                                                       for k in keys]
 
 
+
+
+@all_or_nothing
+def system_estimate_study(system: str, point: str, out: str, target: str | None = None, fmin: float = 100.0,
+                          fmax: float = 1000.0, progress: bool = True) -> list[str]:
+    """Eq 3.4 inside a system: the interior pressure estimated from the operating accelerations at
+    ``point`` (``COMPONENT.INTERFACE``: a calliper, a knuckle; its three translations) and the system's own
+    p/a transfer functions there (a unit force per direction, as a hammer test would; Eq 3.4 sums the
+    directions in power), against the exact target pressure of the coupled system (every path and DOF,
+    in phase): brake_estimate_system.csv/.png."""
+    from components.tpa import spl_db as spl_peak
+
+    from ..model import build_system
+
+    model = build_system(system, progress=progress)
+    try:
+        if model.ntf is None:
+            raise InputError(f"{system}: its receiver {model.spec.receiver!r} has no noise transfer functions "
+                             "(ntf = \"FILE\"): Eq 3.4 needs a target")
+        targets = model.ntf.targets
+        t = targets.index(target) if target in targets else None
+        if target is not None and t is None:
+            raise InputError(f"--target {target!r}: the receiver's targets are {targets}")
+        t = t or 0
+        f = model.f_hz
+        brake.band_lines(f, (fmin, fmax), "--fmin/--fmax")
+        res = model.evaluate()
+        unit, dofs = model.unit_force_response(point)
+        if len(dofs) != 6:
+            raise InputError(f"--point {point!r}: give an interface (COMPONENT.INTERFACE), not one DOF")
+        w2 = (2 * np.pi * f) ** 2
+        p_unit = unit.target_pressure()[0][:, t, :3]  # p per unit force along x, y, z
+        acc_unit = -w2[:, None] * np.stack([unit.U[:, dofs[k], k] for k in range(3)], axis=1)
+        H_pa = p_unit / acc_unit  # Pa/(m/s²), the "measured" transfer functions of Eq 3.4
+        p_exact = res.target_pressure()[0][:, t, :]
+        prepare_output_folder(out)
+        header, cols, lines = ["frequency_hz"], [f], []
+        for li, load in enumerate(res.loads):
+            acc = -w2[:, None] * res.U[:, dofs[:3], li]
+            est = brake.interior_pressure_estimate(acc.T, H_pa.T)
+            L_est, L_ex = spl_peak(est), spl_peak(p_exact[:, li])
+            header += [f"spl_eq34_{load}_db", f"spl_exact_{load}_db"]
+            cols += [L_est, L_ex]
+            b_est, b_ex = brake.band_level(f, L_est, (fmin, fmax)), brake.band_level(f, L_ex, (fmin, fmax))
+            lines.append(f"  load {load}: Eq 3.4 {b_est:.2f} dB, exact {b_ex:.2f} dB ({b_est - b_ex:+.2f} dB, "
+                         f"{fmin:g}–{fmax:g} Hz)")
+        write_csv(f"{out}/brake_estimate_system.csv", header, np.column_stack(cols).tolist())
+        plt = _plt()
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+        for k in range(1, len(header), 2):
+            ax.plot(f, cols[k], "--", label=header[k].replace("spl_", "").replace("_db", "") + " (Eq 3.4)")
+            ax.plot(f, cols[k + 1], label=header[k + 1].replace("spl_", "").replace("_db", ""))
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"SPL at {targets[t]} [dB re 20 µPa]")
+        ax.set_title(f"Eq 3.4 from the accelerations at {point} vs the coupled system")
+        ax.legend(fontsize=8)
+        ax.grid(True, alpha=0.3)
+        fig.tight_layout()
+        save_figure(fig, f"{out}/brake_estimate_system.png")
+        plt.close(fig)
+    finally:
+        model.close()
+    return [f"wrote {out}/brake_estimate_system.csv, brake_estimate_system.png"] + lines
