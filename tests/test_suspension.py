@@ -365,6 +365,29 @@ def test_blocked_forces_identified_in_situ_predict_another_assembly(system_file,
         assert (tmp_path / "tikhonov" / name).stat().st_size > 0
     assert main(args[:-1] + ["--indicators", "car.mount1", "--out", str(tmp_path / "few"), "--no-progress"]) == 2
     assert "6 indicator DOFs for 12 unknowns" in capsys.readouterr().err and not (tmp_path / "few").exists()
+    # measured responses from a file: here the direct run's, so the identification is exact again
+    import h5py
+    import json
+
+    from components.contract import DOF_NAMES
+    from orchestrator.model import build_system
+
+    m = build_system(str(tmp_path / "a.toml"), progress=False)
+    U = m.evaluate().U
+    dofs = [f"{c}.{i}.{d}" for c, i in (("car", "mount1"), ("car", "mount2"), ("arm", "eye1"), ("arm", "eye2"))
+            for d in DOF_NAMES]
+    rows = np.concatenate([m.dofs(d) for d in dofs])
+    m.close()
+    with h5py.File(tmp_path / "u.h5", "w") as h:
+        h["frequency_hz"], h["response_m"] = f, U[:, rows]
+        h.attrs["dofs"], h.attrs["loads"] = json.dumps(dofs), json.dumps(["x", "y"])
+    rows, ident = run("measured", "--method", "none", "--responses", str(tmp_path / "u.h5"))
+    assert max(abs(float(r["difference_db"])) for r in rows) < 1e-6
+    with h5py.File(tmp_path / "short.h5", "w") as h:
+        h["frequency_hz"], h["response_m"] = f, U[:, :3]
+        h.attrs["dofs"], h.attrs["loads"] = json.dumps(dofs[:3]), json.dumps(["x", "y"])
+    assert main(args + ["--out", str(tmp_path / "bad"), "--responses", str(tmp_path / "short.h5")]) == 2
+    assert "no response for ['car.mount1.rx', 'car.mount1.ry'" in capsys.readouterr().err and not (tmp_path / "bad").exists()
 
 
 def test_targets_in_sweeps_and_the_orientation_study(model, tmp_path):

@@ -24,7 +24,11 @@ def add_parser(sub) -> None:
                    help="TSVD cut-off or Tikhonov λ as a fraction of the largest singular value (default 0.1)")
     t.add_argument("--transfer", default=None, metavar="SYSTEM",
                    help="another system with the same source (other bushings, another body) to predict")
+    t.add_argument("--responses", default=None, metavar="FILE.h5",
+                   help="measured operational responses (frequency_hz, response_m, attributes dofs, loads; docs/tpa.md) "
+                        "instead of ones synthesised from the system's load")
     t.add_argument("--out", required=True, help="output folder")
     options.progress(t)
     t.set_defaults(func=lambda a: run_study(a.system, a.source, a.indicators, a.out, a.validate, a.noise, a.seed,
-                                            a.method, a.reg, a.transfer, not a.no_progress))
+                                            a.method, a.reg, a.transfer, not a.no_progress,
+                                            a.responses))

@@ -1,7 +1,8 @@
 """``uci tpa``: component-based TPA with blocked forces — a virtual test of the in-situ workflow.
 
 1. The system is run with its own load: the "operational" responses at the indicator DOFs (on the passive
-   side of the source's interfaces: the receiver, the mounts), with relative noise added per channel.
+   side of the source's interfaces: the receiver, the mounts), with relative noise added per channel — or
+   they are read from a measurement (``--responses``, :func:`read_responses`).
 2. The blocked forces of the source component are identified from them, F_bl = Y⁺ u
    (:func:`components.tpa.identify_blocked_forces`: least squares, TSVD or Tikhonov; condition number and
    rank reported per line) and checked on held-out indicators (on-board validation).
@@ -45,8 +46,9 @@ def _assembly_rows(label, f, direct, predicted) -> list[list]:
 @all_or_nothing
 def run_study(system: str, source: str, indicators, out: str, validate=(), noise: float = 0.0, seed: int = 0,
               method: str = "tikhonov", reg: float = 0.1, transfer: str | None = None,
-              progress: bool = True) -> list[str]:
-    """The in-situ blocked-force chain on ``system`` (see the module docstring); returns report lines."""
+              progress: bool = True, responses: str | None = None) -> list[str]:
+    """The in-situ blocked-force chain on ``system`` (see the module docstring); ``responses``: measured
+    operational responses (:func:`read_responses`) instead of the synthesised ones. Returns report lines."""
     from ..model import build_system
 
     if not (np.isfinite(noise) and noise >= 0):
@@ -68,6 +70,10 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
         if transfer is not None:
             other = build_system(transfer, progress=progress)
             _same_source(model, other, source, transfer)
+        measured = None if responses is None else read_responses(responses, model.f_hz,
+                                                                 [ld.name for ld in model.spec.loads])
+        if measured is not None:
+            _rows(measured, responses, list(indicators) + list(validate), model)  # every DOF is there
         prepare_output_folder(out)
         direct = model.evaluate()
         F_model = model.blocked_forces(source)
@@ -79,14 +85,17 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
             rms = np.sqrt(np.mean(np.abs(u) ** 2, axis=0, keepdims=True))
             return u + noise * rms * (rng.normal(size=u.shape) + 1j * rng.normal(size=u.shape)) / np.sqrt(2)
 
-        ui_n = noisy(ui)
+        f = model.f_hz
+        if measured is not None:  # measured: the model gives the FRFs and the comparison only
+            ui_n = _rows(measured, responses, indicators, model)
+        else:
+            ui_n = noisy(ui)
         ident = identify_blocked_forces(Yi, ui_n, method, reg)
         plain = identify_blocked_forces(Yi, ui_n, "none") if method != "none" else ident
-        f = model.f_hz
         val = val_plain = None
         if validate:
             Yv = model.receptance(source, validate)
-            uv = noisy(direct.U[:, rows_v])
+            uv = _rows(measured, responses, validate, model) if measured is not None else noisy(direct.U[:, rows_v])
             val, val_plain = relative_error(Yv, ident.F, uv), relative_error(Yv, plain.F, uv)
         rows = _assembly_rows(model.spec.name, f, direct, model.evaluate_blocked(source, ident.F))
         if other is not None:
@@ -115,6 +124,50 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
                      f"({method}) vs {np.median(val_plain):.3g} (plain inverse)")
     lines += [f"  {a} {ld} {q}: direct {x:.2f}, from blocked forces {y:.2f} ({d:+.2f} dB)" for a, ld, q, x, y, d in rows]
     return lines
+
+
+def _dof_names(model, refs) -> list[str]:
+    """Every DOF of the indicator references, as COMPONENT.INTERFACE.DOF."""
+    from components.contract import DOF_NAMES
+
+    out = []
+    for r in refs:
+        out += [r] if r.count(".") == 2 else [f"{r}.{d}" for d in DOF_NAMES]
+    return out
+
+
+def read_responses(path, f_hz, loads) -> dict:
+    """Measured operational responses (HDF5): ``frequency_hz`` (the system's lines), complex
+    ``response_m`` (n_f, m, n_loads) [m, rad; global axes], attributes ``dofs`` (JSON list of
+    COMPONENT.INTERFACE.DOF, one per row) and ``loads`` (JSON list, the system's load names)."""
+    import json
+
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as h:
+            f, u = h["frequency_hz"][()], h["response_m"][()]
+            dofs, lds = json.loads(h.attrs["dofs"]), json.loads(h.attrs["loads"])
+    except (OSError, KeyError, ValueError, TypeError) as exc:
+        raise InputError(f"--responses {path}: not a response file (frequency_hz, response_m, attributes dofs and "
+                         f"loads): {exc}") from None
+    if len(f) != len(f_hz) or not np.allclose(f, f_hz):
+        raise InputError(f"--responses {path}: its {len(f)} lines are not the system's {len(f_hz)} "
+                         f"({f_hz[0]:g}–{f_hz[-1]:g} Hz)")
+    if list(lds) != list(loads):
+        raise InputError(f"--responses {path}: loads {lds}, the system has {loads}")
+    if u.shape != (len(f), len(dofs), len(loads)):
+        raise InputError(f"--responses {path}: response_m has shape {u.shape}, expected "
+                         f"({len(f)}, {len(dofs)}, {len(loads)})")
+    return {d: u[:, k, :] for k, d in enumerate(dofs)}
+
+
+def _rows(measured: dict, path, refs, model) -> np.ndarray:
+    names = _dof_names(model, refs)
+    missing = [n for n in names if n not in measured]
+    if missing:
+        raise InputError(f"--responses {path}: no response for {missing[:3]}{' …' if len(missing) > 3 else ''}")
+    return np.stack([measured[n] for n in names], axis=1)
 
 
 def _same_source(a, b, source, where) -> None:
