@@ -72,8 +72,9 @@ def export_ssp(fmus: dict, connections, out, name: str = "system", parameters: d
         ``time_is_frequency = true``, so a plain master's time sweep from ``start_hz`` to ``stop_hz`` is the
         frequency sweep
     system : optional {"receiver", "frequencies" (start, stop, step), "placements" {component: (position,
-        angles_deg)}, "loads" [(name, component, case, scale, spectrum (f, amplitude) or None)]}: the rest of
-        a UCI system, written to the annotation
+        angles_deg)}, "loads" [(name, component, case, scale, spectrum (f, amplitude) or None)], "ntf" (path
+        of the receiver's NTF table, HDF5, or None)}: the rest of a UCI system, written to the annotation
+        (the NTF table as ``resources/ntf.h5``)
     """
     from fmpy import read_model_description
 
@@ -114,6 +115,8 @@ def export_ssp(fmus: dict, connections, out, name: str = "system", parameters: d
         f0, f1, df = system["frequencies"]
         attrs.update(receiver=system["receiver"], frequencyStart=repr(float(f0)), frequencyStop=repr(float(f1)),
                      frequencyStep=repr(float(df)))
+        if system.get("ntf"):
+            attrs["ntf"] = "resources/ntf.h5"
     node = ET.SubElement(ann, _q("uci", "System"), attrs)
     for comp, (pos, ang) in (system or {}).get("placements", {}).items():
         ET.SubElement(node, _q("uci", "Placement"), component=comp,
@@ -135,6 +138,8 @@ def export_ssp(fmus: dict, connections, out, name: str = "system", parameters: d
                 z.writestr("SystemStructure.ssd", xml)
                 for comp, path in fmus.items():
                     z.write(path, f"resources/{comp}.fmu")
+                if system is not None and system.get("ntf"):
+                    z.write(system["ntf"], "resources/ntf.h5")
                 for arc, (fs, amp) in spectra:
                     rows = "\n".join(f"{float(f)!r},{float(a.real)!r},{float(a.imag)!r}"
                                      for f, a in zip(fs, np.asarray(amp, complex)))
@@ -219,7 +224,11 @@ def read_system(ssp_path) -> dict:
             data = np.loadtxt(os.path.join(folder, el.get("spectrum")), delimiter=",", skiprows=1, ndmin=2)
             spectrum = (data[:, 0], data[:, 1] + 1j * data[:, 2])
         loads.append((el.get("name"), el.get("component"), el.get("case"), num(el, "scale"), spectrum))
+    ntf = node.get("ntf")
+    if ntf is not None and not os.path.isfile(os.path.join(folder, ntf)):
+        raise InputError(f"{path}: its NTF table {ntf} is not in the archive")
     return {"name": root.get("name"), "receiver": node.get("receiver"),
+            "ntf": None if ntf is None else os.path.join(folder, ntf),
             "frequencies": tuple(num(node, k) for k in ("frequencyStart", "frequencyStop", "frequencyStep")),
             "components": comps, "placements": placements, "loads": loads,
             "connections": [(p.get("a"), p.get("b")) for p in node if p.tag == _q("uci", "Pair")]}

@@ -93,11 +93,17 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
             fmus[name] = str(build_fmu(comp, tmp, name, native=native))
         f = spec.frequencies
         frequencies = (f[0], f[-1], f[1] - f[0] if len(f) > 1 else 1.0)
+        ntf = spec.components[spec.receiver].ntf
+        if ntf is not None:  # the receiver's targets travel with the archive
+            from components.formats.ntf import write_ntf
+
+            write_ntf(ntf, os.path.join(tmp, "ntf.h5"))
         export_ssp(fmus, spec.connections, out, name=spec.name, parameters=params, start_hz=f[0], stop_hz=f[-1],
                    system={"receiver": spec.receiver, "frequencies": frequencies,
                            "placements": {n: (c.placement.position, c.placement.angles_deg)
                                           for n, c in spec.components.items()},
-                           "loads": [(ld.name, ld.component, ld.case, ld.scale, ld.spectrum) for ld in spec.loads]})
+                           "loads": [(ld.name, ld.component, ld.case, ld.scale, ld.spectrum) for ld in spec.loads],
+                           "ntf": os.path.join(tmp, "ntf.h5") if ntf is not None else None})
     return [f"wrote {out} ({len(fmus)} FMUs; uci run {out} runs it)"]
 
 

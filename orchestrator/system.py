@@ -339,5 +339,9 @@ def _from_ssp(path) -> SystemSpec:
             raise InputError(f"{path}: load {ld.name!r}: unknown component {ld.component!r}")
     if s["receiver"] not in comps:
         raise InputError(f"{path}: receiver {s['receiver']!r} is not a component of the archive")
+    if s.get("ntf"):
+        from components.formats.ntf import read_ntf
+
+        comps[s["receiver"]].ntf = read_ntf(s["ntf"])
     return SystemSpec(s["name"] or os.path.basename(path)[:-4], path, freqs, comps, s["connections"], loads,
                       s["receiver"])

@@ -109,6 +109,7 @@ parameters = { inner_radius = 0.012, outer_radius = 0.03, length = 0.06, n_radia
 placement = { position = [0.0, 0.4, 0.0], angles_deg = [10.0, 90.0, 0.0] }
 [components.car]
 file = "car.npz"
+ntf = "ntf.csv"
 [[loads]]
 name = "x"
 component = "arm"
@@ -135,6 +136,14 @@ def test_any_system_as_ssp_runs_like_its_system_file(tmp_path):
 
     save_component(make_builtin("car_body", {"mesh_size": [0.05, 0.025, 0.025]}, "car"), tmp_path / "car.npz")
     (tmp_path / "spectrum.csv").write_text("frequency_hz,amplitude\n0,1\n200,2\n1000,2\n")
+    from components.formats.ntf import write_ntf
+    from components.tpa import NoiseTransferFunctions
+
+    rng = np.random.default_rng(4)
+    fn = np.linspace(0.0, 500.0, 11)
+    write_ntf(NoiseTransferFunctions(fn, ["driver_ear"], ["mount1", "mount2"],
+                                     rng.normal(size=(11, 1, 12)) + 1j * rng.normal(size=(11, 1, 12))),
+              tmp_path / "ntf.csv")
     toml = tmp_path / "s.toml"
     toml.write_text(SYSTEM)
     ssp = tmp_path / "s.ssp"
@@ -151,6 +160,8 @@ def test_any_system_as_ssp_runs_like_its_system_file(tmp_path):
         assert all(type(c).__name__ == "RemoteFMU" for c in b.components.values())
     assert np.array_equal(ra.f_hz, rb.f_hz)
     assert np.abs(rb.power_dof - ra.power_dof).max() <= 1e-12 * np.abs(ra.power_dof).max()
+    pa, pb = ra.target_pressure()[0], rb.target_pressure()[0]  # the receiver's targets travel with the archive
+    assert rb.targets == ["driver_ear"] and np.abs(pb - pa).max() <= 1e-12 * np.abs(pa).max()
     if __import__("importlib").util.find_spec("libcosimpy") is not None:
         code = ("import sys\nfrom libcosimpy.CosimExecution import CosimExecution\n"
                 "ex = CosimExecution.from_ssp_file(ssp_path=sys.argv[1], step_size=int(10e9))\n"
