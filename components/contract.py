@@ -29,6 +29,8 @@ Examples
 """
 from __future__ import annotations
 
+import re
+
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
@@ -37,6 +39,9 @@ import numpy as np
 from .errors import InputError
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
+#: names that become file names (components, loads, targets): portable, and no path can leave an output folder
+NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}")
+NAME_RULE = "a letter, then up to 63 letters, digits, '_' or '-'"
 DOF_UNITS = ("m", "m", "m", "rad", "rad", "rad")
 FORCE_UNITS = ("N", "N", "N", "N·m", "N·m", "N·m")
 

@@ -108,10 +108,17 @@ class NoiseTransferFunctions:
     source: str = ""
 
     def __post_init__(self):
-        self.f_hz = np.asarray(self.f_hz, float)
+        self.f_hz = np.atleast_1d(np.asarray(self.f_hz, float))
         self.H = np.asarray(self.H, complex)
+        if isinstance(self.targets, str) or isinstance(self.interfaces, str):
+            raise InputError(f"{self.source or 'NTF table'}: targets and interfaces must be lists of names")
         self.targets, self.interfaces = [str(t) for t in self.targets], [str(i) for i in self.interfaces]
         where = self.source or "NTF table"
+        from .contract import NAME_RE, NAME_RULE
+
+        for t in self.targets:  # target names become file names (tpa_<target>.png) and CSV columns
+            if not NAME_RE.fullmatch(t):
+                raise InputError(f"{where}: target name {t!r} is not allowed: use {NAME_RULE}")
         for what, names in (("target", self.targets), ("interface", self.interfaces)):
             twice = sorted({n for n in names if names.count(n) > 1})
             if twice:
@@ -193,9 +200,11 @@ def identify_blocked_forces(Y, u, method: str = "tikhonov", reg: float = 1e-3) -
     at m indicator DOFs and the assembled FRFs ``Y`` (n_f, m, n) from unit forces at the n interface DOFs
     to the indicators (m ≥ n: over-determined; the indicators on the passive side of the interface).
 
-    The system is solved in scaled form (rows and columns of Y to unit norm, so metres and radians,
-    newtons and newton-metres weigh alike); ``method``: ``"none"`` (least squares; a rank-deficient set
-    is refused with its rank and condition number), ``"tsvd"`` (singular values below ``reg`` σ_max
+    The system is solved in scaled form, rows and columns of Y to unit norm: the columns so newtons and
+    newton-metres weigh alike (this does not change the solution), the rows so every indicator counts alike
+    whatever its unit (metres, radians) — a row-weighted least squares, not the plain Y⁺u, when m > n;
+    ``method``: ``"none"`` (no regularisation; a rank-deficient set is refused with its rank and condition
+    number), ``"tsvd"`` (singular values below ``reg`` σ_max
     dropped) or ``"tikhonov"`` (filter σ/(σ² + λ²), λ = ``reg`` σ_max)."""
     Y, u = np.asarray(Y, complex), np.asarray(u, complex)
     if method not in METHODS:
@@ -204,6 +213,11 @@ def identify_blocked_forces(Y, u, method: str = "tikhonov", reg: float = 1e-3) -
         raise InputError(f"blocked forces: FRFs {Y.shape} (n_f, m, n) and responses {u.shape} (n_f, m, n_loads) "
                          "do not match")
     n_f, m, n = Y.shape
+    for what, X in (("FRFs", Y), ("responses", u)):
+        bad = ~np.isfinite(X)
+        if bad.any():
+            k, j = np.argwhere(bad)[0][:2]
+            raise InputError(f"blocked forces: non-finite {what} at line {k} of {n_f}, indicator row {j}")
     if m < n:
         raise InputError(f"blocked forces: {m} indicator DOFs for {n} unknowns; need at least as many indicators")
     if not (np.isfinite(reg) and reg >= 0) or (method != "none" and reg == 0):

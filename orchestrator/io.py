@@ -9,6 +9,7 @@ import inspect
 import os
 import shutil
 import tempfile
+import warnings
 
 from components.formats.atomic import atomic_path, current_umask  # noqa: F401  (atomic_path: re-exported)
 
@@ -53,6 +54,22 @@ def _publish(stage: str, out: str) -> None:
         elif os.path.isdir(dst) and not os.path.islink(dst):
             shutil.rmtree(dst)
         os.replace(src, dst)
+
+
+def _publish_uninterrupted(stage: str, out: str) -> None:
+    """:func:`_publish` with Ctrl-C held back until every file is in place (main thread, POSIX): an
+    interrupt arriving while the files move lands after the last one."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        _publish(stage, out)
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        _publish(stage, out)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _remove_stale_stages(out: str) -> None:
@@ -105,8 +122,11 @@ def all_or_nothing(func):
         bound.arguments["out"] = stage
         done = False
         try:
-            lines = list(func(*bound.args, **bound.kwargs))
-            _publish(stage, out)
+            with warnings.catch_warnings(record=True) as caught:  # re-issued below, naming out, not the stage
+                lines = list(func(*bound.args, **bound.kwargs))
+            for w in caught:
+                warnings.warn_explicit(str(w.message).replace(stage, out), w.category, w.filename, w.lineno)
+            _publish_uninterrupted(stage, out)
             done = True
         except UCIError as exc:
             if stage in str(exc):

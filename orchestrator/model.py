@@ -297,7 +297,7 @@ class System:
         cols = coupling.maps[source]
         B = np.zeros((Dg.shape[0], Dg.shape[1], len(cols)), complex)
         B[:, cols, np.arange(len(cols))] = 1.0
-        return np.linalg.solve(Dg, B)[:, rows, :]
+        return _solve(coupling, Dg, B, self.f_hz)[:, rows, :]
 
     def unit_force_response(self, point: str) -> tuple[SystemResult, np.ndarray]:
         """The system under a unit force (or moment) at each DOF of ``point`` (``COMPONENT.INTERFACE`` or
@@ -309,8 +309,7 @@ class System:
         Dg, _ = coupling.assemble(parts)
         B = np.zeros((Dg.shape[0], Dg.shape[1], len(dofs)), complex)
         B[:, dofs, np.arange(len(dofs))] = 1.0
-        coupling.check_regular(Dg, self.f_hz)
-        U = np.linalg.solve(Dg, B)
+        U = _solve(coupling, Dg, B, self.f_hz)
         from components.contract import DOF_NAMES
 
         names = [f"{point}.{DOF_NAMES[k % 6]}" if point.count(".") == 1 else point for k in range(len(dofs))]
@@ -350,6 +349,18 @@ class System:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def _solve(coupling: Coupling, Dg, B, f_hz) -> np.ndarray:
+    """D⁻¹ B for unit loads, with the coupling's one singularity rule and message."""
+    from components.errors import ModelError
+
+    coupling.check_regular(Dg, f_hz)
+    try:
+        return np.linalg.solve(Dg, B)
+    except np.linalg.LinAlgError:
+        raise ModelError(f"{coupling.where}the global dynamic stiffness is singular at some frequency in "
+                         f"{np.min(f_hz):g}–{np.max(f_hz):g} Hz") from None
 
 
 def build_system(system: str, progress: bool = True, fmu_dir: str | None = None, strict: bool = False) -> System:

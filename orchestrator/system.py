@@ -87,8 +87,7 @@ class SystemSpec:
     targets: list[str] | None = None  # the receiver's NTF targets to evaluate (None: all of them)
 
 
-NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}")
-NAME_RULE = "a letter, then up to 63 letters, digits, '_' or '-'"
+from components.contract import NAME_RE, NAME_RULE  # noqa: E402  (the one rule, shared with the NTF targets)
 
 
 def check_name(name, what: str, where: str) -> str:

@@ -20,7 +20,15 @@ from .plotting import pyplot
 def bands(f) -> list[tuple[float, float]]:
     """The whole run, and 400–500 Hz when it is covered (thesis Fig 5.5's band)."""
     out = [(float(f[0]), float(f[-1]))]
-    return out + ([(400.0, 500.0)] if f[0] <= 400.0 and f[-1] >= 500.0 and len(f) > 1 else [])
+    inside = np.any((f >= 400.0) & (f <= 500.0))
+    return out + ([(400.0, 500.0)] if f[0] <= 400.0 and f[-1] >= 500.0 and inside and len(f) > 1 else [])
+
+
+def path_labels(res) -> list[str]:
+    """A name per path: the partner component, or the receiver's interface where a partner is connected to
+    the receiver at more than one interface (names must tell the paths apart)."""
+    names = res.path_names
+    return names if len(set(names)) == len(names) else [p[0] for p in res.paths]
 
 
 def ranking(f, p, c, paths) -> list[list]:
@@ -46,7 +54,7 @@ def write_targets(out: str, res) -> list[str]:
     """Write the target files of ``res`` (a :class:`orchestrator.model.SystemResult` with NTFs)."""
     import h5py
 
-    f, targets, loads, paths = res.f_hz, res.targets, res.loads, res.path_names
+    f, targets, loads, paths = res.f_hz, res.targets, res.loads, path_labels(res)
     p, c = res.target_pressure()
     L, LA = spl_db(p), spl_db(p, a_weighted=True, f_hz=f)
     header, cols = ["frequency_hz"], [f]
@@ -109,10 +117,10 @@ def _figure(out, target, t, f, p, c, L, loads, paths, rows) -> None:
         ax.set_title("contribution per path and DOF [dB]")
         fig.colorbar(im, ax=ax, label="dB re 20 µPa")
         ax = axes[2, li]
-        sel = [r for r in rows if r[0] == lo and r[1] == hi and r[2] == t and r[3] == li]
+        sel = [r for r in rows if r[0] == lo and r[1] == hi and r[2] == t and r[3] == li]  # path-major, 6 DOFs each
         x = np.arange(len(DOF_NAMES))
         for k, path in enumerate(paths):
-            ax.bar(x + (k - (len(paths) - 1) / 2) * 0.8 / len(paths), [r[8] for r in sel if r[4] == path],
+            ax.bar(x + (k - (len(paths) - 1) / 2) * 0.8 / len(paths), [r[8] for r in sel[6 * k:6 * k + 6]],
                    0.8 / len(paths), label=f"via {path}")
         ax.set_xticks(x, DOF_NAMES)
         ax.axhline(0.0, color="k", lw=0.8)

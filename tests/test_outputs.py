@@ -86,3 +86,20 @@ def test_interrupted_run_writes_nothing(tmp_path, monkeypatch):
     out = tmp_path / "o"
     assert main(["run", os.path.join(FIXTURES, "two_tyres.toml"), "--out", str(out), "--no-progress"]) == 130
     assert not out.exists()
+
+
+def test_warnings_name_the_real_folder(tmp_path):
+    import warnings
+
+    from components.errors import UCIWarning
+
+    @all_or_nothing
+    def study(out):
+        warnings.warn(f"{out}/x.fmu is suspicious", UCIWarning)
+        return []
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        study(str(tmp_path))
+    assert [str(w.message) for w in caught] == [f"{tmp_path}/x.fmu is suspicious"]
+

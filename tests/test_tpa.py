@@ -270,3 +270,30 @@ def test_identification_reports_rank_and_regularises():
     with pytest.raises(InputError, match="at least as many indicators"):
         identify_blocked_forces(Y[:, :2], u[:, :2], "none")
 
+
+def test_damaged_ntf_tables_are_named(tmp_path):
+    f = np.array([1.0, 100.0])
+    H = np.zeros((2, 1, 6), complex)
+    with pytest.raises(InputError, match="target name 'a/b' is not allowed"):
+        NoiseTransferFunctions(f, ["a/b"], ["m"], H, "t")
+    ntf = NoiseTransferFunctions(f, ["ear"], ["m"], H, "t")
+    write_ntf(ntf, tmp_path / "n.csv")
+    lines = (tmp_path / "n.csv").read_text().splitlines()
+    (tmp_path / "dup.csv").write_text("\n".join([lines[0] + ",ear.m.fx_re"] + [ln + ",0" for ln in lines[1:]]) + "\n")
+    with pytest.raises(InputError, match="appear more than once"):
+        read_ntf(tmp_path / "dup.csv")
+    (tmp_path / "long.csv").write_text("\n".join([lines[0], lines[1] + ",7", lines[2]]) + "\n")
+    with pytest.raises(InputError, match="data row 1 has more values than the header"):
+        read_ntf(tmp_path / "long.csv")
+    _write_uff(tmp_path / "twice.uff", ntf, {"m": 3}, {"ear": 1}, reciprocal={(0, 2)})
+    _write_uff(tmp_path / "twice.uff", NoiseTransferFunctions(f, ["ear"], ["m"], H[:, :, :], "t"), {"m": 3}, {"ear": 1})
+    with pytest.raises(InputError, match="two records for target 'ear' from m.fx"):
+        read_ntf(tmp_path / "twice.uff", {"m": 3}, {"ear": 1})
+    from components.tpa import identify_blocked_forces
+
+    Y = np.ones((2, 4, 2), complex) + np.eye(4, 2)[None]
+    u = np.ones((2, 4, 1), complex)
+    u[1, 2, 0] = np.nan
+    with pytest.raises(InputError, match="non-finite responses at line 1 of 2, indicator row 2"):
+        identify_blocked_forces(Y, u)
+

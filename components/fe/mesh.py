@@ -44,7 +44,7 @@ def max_elements(default: int) -> int:
         return default
     try:
         value = int(float(text))
-    except ValueError:
+    except (ValueError, OverflowError):
         value = 0
     if value < 1:
         raise InputError(f"UCI_MAX_ELEMENTS={text!r}: expected a whole number ≥ 1")

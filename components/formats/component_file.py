@@ -103,7 +103,10 @@ def _check_blocks(path, arrays, nb: int) -> None:
     missing = [k for k in ARRAYS if k not in arrays]
     if missing:
         raise InputError(f"{path}: component file without {missing} (has {sorted(arrays)})")
-    m = arrays["omega2"].shape[0] if arrays["omega2"].ndim == 1 else -1
+    if arrays["omega2"].ndim != 1:
+        raise InputError(f"{path}: array 'omega2' has shape {arrays['omega2'].shape}; the inner modes' ω² are a "
+                         "1-D array")
+    m = arrays["omega2"].shape[0]
     expected = {"S_bb": (nb, nb), "Se_bb": (nb, nb), "W_bb": (nb, nb), "Se_bi": (nb, m), "W_bi": (nb, m),
                 "omega2": (m,), "Se_ii": ((m,), (m, m))}
     for k, shape in expected.items():

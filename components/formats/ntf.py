@@ -95,6 +95,9 @@ def read_ntf_uff58(path, interface_nodes: dict, target_nodes: dict) -> NoiseTran
         if len(s["x"]) != len(f) or not np.allclose(s["x"], f):
             raise InputError(f"{path}: records have different frequency axes")
         t, j = targets.index(tgt), 6 * interfaces.index(iface) + abs(code) - 1
+        if seen[t, j]:
+            raise InputError(f"{path}: two records for target {tgt!r} from {iface}.{DOF_NAMES[j % 6]} "
+                             f"(the second is {s.get('id1', '')!r})")
         H[:, t, j] = np.sign(code) * np.asarray(s["data"], complex)
         seen[t, j] = True
     missing = np.argwhere(~seen)
@@ -111,6 +114,17 @@ def _read_csv(path) -> NoiseTransferFunctions:
     rows = read_csv_rows(path)
     if not rows or "frequency_hz" not in rows[0]:
         raise InputError(f"{path}: expected a CSV with a frequency_hz column and data rows")
+    import csv
+    import io
+
+    with open(path, newline="", encoding="utf-8-sig") as fh:
+        names = next(csv.reader(io.StringIO(fh.readline())))
+    twice = sorted({c for c in names if names.count(c) > 1})
+    if twice:
+        raise InputError(f"{path}: column(s) {twice[:3]} appear more than once")
+    for k, r in enumerate(rows):
+        if None in r or None in r.values():
+            raise InputError(f"{path}: data row {k + 1} has {'more' if None in r else 'fewer'} values than the header")
     header = [c for c in rows[0] if c != "frequency_hz"]
     targets, interfaces = [], []
     for c in header:
@@ -140,8 +154,10 @@ def _read_hdf5(path) -> NoiseTransferFunctions:
 
     try:
         with h5py.File(path, "r") as h:
-            f, H = h["frequency_hz"][()], h["H"][()]
+            f, H = np.atleast_1d(h["frequency_hz"][()]), h["H"][()]
             targets, interfaces = json.loads(h.attrs["targets"]), json.loads(h.attrs["interfaces"])
+        if not (isinstance(targets, list) and isinstance(interfaces, list)):
+            raise TypeError("the targets and interfaces attributes must be JSON lists")
     except (OSError, KeyError, ValueError, TypeError) as exc:
         raise InputError(f"{path}: not an NTF table (frequency_hz, H, attributes targets and interfaces): {exc}") \
             from None

@@ -63,6 +63,10 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
                              f"({', '.join(model.components)})")
         if source == model.spec.receiver:
             raise InputError(f"--source {source!r} is the receiver: the source is the active component")
+        others = [ld.name for ld in model.spec.loads if ld.component != source]
+        if others:
+            raise InputError(f"load(s) {others} act on other components than the source {source!r}: the indicator "
+                             "responses would carry them, and blocked forces describe one source")
         rows_i = np.concatenate([model.dofs(r) for r in indicators])
         rows_v = np.concatenate([model.dofs(r) for r in validate]) if validate else np.zeros(0, int)
         if np.intersect1d(rows_i, rows_v).size or len(np.unique(rows_i)) < len(rows_i):
@@ -91,12 +95,16 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
         else:
             ui_n = noisy(ui)
         ident = identify_blocked_forces(Yi, ui_n, method, reg)
-        plain = identify_blocked_forces(Yi, ui_n, "none") if method != "none" else ident
         val = val_plain = None
         if validate:
             Yv = model.receptance(source, validate)
             uv = _rows(measured, responses, validate, model) if measured is not None else noisy(direct.U[:, rows_v])
-            val, val_plain = relative_error(Yv, ident.F, uv), relative_error(Yv, plain.F, uv)
+            val = relative_error(Yv, ident.F, uv)
+            try:  # the plain inverse for comparison; undefined where the set is rank-deficient
+                plain = ident if method == "none" else identify_blocked_forces(Yi, ui_n, "none")
+                val_plain = relative_error(Yv, plain.F, uv)
+            except InputError:
+                val_plain = np.full(len(f), np.nan)
         rows = _assembly_rows(model.spec.name, f, direct, model.evaluate_blocked(source, ident.F))
         if other is not None:
             rows += _assembly_rows(other.spec.name, other.f_hz, other.evaluate(),
@@ -120,8 +128,10 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
              f"{len(rows_i)} indicator DOFs for {ident.F.shape[1]} unknowns; condition number "
              f"{ident.condition.min():.3g}–{ident.condition.max():.3g}; {method} (reg {reg:g}), noise {noise:g}"]
     if validate:
+        plain_text = (f"{np.median(val_plain):.3g}" if np.all(np.isfinite(val_plain)) else
+                      "undefined: rank-deficient lines")
         lines.append(f"validation on {len(rows_v)} held-out DOFs: median relative error {np.median(val):.3g} "
-                     f"({method}) vs {np.median(val_plain):.3g} (plain inverse)")
+                     f"({method}) vs {plain_text} (plain inverse)")
     lines += [f"  {a} {ld} {q}: direct {x:.2f}, from blocked forces {y:.2f} ({d:+.2f} dB)" for a, ld, q, x, y, d in rows]
     return lines
 
@@ -159,6 +169,9 @@ def read_responses(path, f_hz, loads) -> dict:
     if u.shape != (len(f), len(dofs), len(loads)):
         raise InputError(f"--responses {path}: response_m has shape {u.shape}, expected "
                          f"({len(f)}, {len(dofs)}, {len(loads)})")
+    if not np.all(np.isfinite(u)):
+        k, j = np.argwhere(~np.isfinite(u))[0][:2]
+        raise InputError(f"--responses {path}: non-finite response of {dofs[j]} at {f[k]:g} Hz")
     return {d: u[:, k, :] for k, d in enumerate(dofs)}
 
 
