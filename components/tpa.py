@@ -139,8 +139,8 @@ class NoiseTransferFunctions:
         names = [i.name if hasattr(i, "name") else str(i) for i in interfaces]
         missing, extra = sorted(set(names) - set(self.interfaces)), sorted(set(self.interfaces) - set(names))
         if missing or extra:
-            raise InputError(f"{self.source or 'NTF table'}: its interfaces {self.interfaces} do not match receiver "
-                             f"{receiver!r}'s {names}" + (f" (missing {missing})" if missing else "")
+            raise InputError(f"{self.source or 'NTF table'}: its interfaces {self.interfaces} do not match the "
+                             f"interfaces {names} of receiver {receiver!r}" + (f" (missing {missing})" if missing else "")
                              + (f" (unknown {extra})" if extra else ""))
 
     def at(self, f_hz, interfaces=None) -> np.ndarray:

@@ -236,7 +236,7 @@ def test_ntf_is_in_the_receivers_own_axes(springs):
     (lambda s: s.replace('{ntf}', '{ntf}').replace('[components.s1]\nfile = "s1.npz"',
                                                     '[components.s1]\nfile = "s1.npz"\nntf = "ntf.csv"'),
      "component 's1': ntf belongs to the receiver ('s2')"),
-    (lambda s: s.replace('ntf = "ntf.csv"', 'ntf = "other.csv"'), "do not match receiver 's2'"),
+    (lambda s: s.replace('ntf = "ntf.csv"', 'ntf = "other.csv"'), "of receiver 's2'"),
 ])
 def test_bad_target_input(springs, edit, match, capsys):
     from orchestrator.cli import main
