@@ -205,7 +205,8 @@ def identify_blocked_forces(Y, u, method: str = "tikhonov", reg: float = 1e-3) -
     whatever its unit (metres, radians) — a row-weighted least squares, not the plain Y⁺u, when m > n;
     ``method``: ``"none"`` (no regularisation; a rank-deficient set is refused with its rank and condition
     number), ``"tsvd"`` (singular values below ``reg`` σ_max
-    dropped) or ``"tikhonov"`` (filter σ/(σ² + λ²), λ = ``reg`` σ_max)."""
+    dropped) or ``"tikhonov"`` (filter σ/(σ² + λ²), λ = ``reg`` σ_max, or ``reg = "gcv"``: λ per line by
+    generalised cross-validation, :func:`gcv_lambda`)."""
     Y, u = np.asarray(Y, complex), np.asarray(u, complex)
     if method not in METHODS:
         raise InputError(f"blocked forces: method {method!r}; use one of {', '.join(METHODS)}")
@@ -220,7 +221,10 @@ def identify_blocked_forces(Y, u, method: str = "tikhonov", reg: float = 1e-3) -
             raise InputError(f"blocked forces: non-finite {what} at line {k} of {n_f}, indicator row {j}")
     if m < n:
         raise InputError(f"blocked forces: {m} indicator DOFs for {n} unknowns; need at least as many indicators")
-    if not (np.isfinite(reg) and reg >= 0) or (method != "none" and reg == 0):
+    if reg == "gcv":
+        if method != "tikhonov":
+            raise InputError("blocked forces: reg = 'gcv' chooses Tikhonov's λ; use it with method tikhonov")
+    elif not (np.isfinite(reg) and reg >= 0) or (method != "none" and reg == 0):
         raise InputError(f"blocked forces: regularisation {reg!r} must be > 0 for {method}")
     r = np.linalg.norm(Y, axis=2)  # (n_f, m)
     c = np.linalg.norm(Y, axis=1)  # (n_f, n)
@@ -245,13 +249,29 @@ def identify_blocked_forces(Y, u, method: str = "tikhonov", reg: float = 1e-3) -
         filt = np.where(keep, 1.0 / s, 0.0)
         kept = keep.sum(axis=1)
     else:
-        lam = reg * s[:, :1]
+        us0 = u / r[:, :, None]
+        lam = reg * s[:, :1] if reg != "gcv" else gcv_lambda(Uu, s, us0)[:, None]
         filt = s / (s**2 + lam**2)
         kept = np.full(n_f, n)
     us = u / r[:, :, None]
     Fs = np.einsum("fkn,fk,fmk,fml->fnl", np.conj(Vh), filt, np.conj(Uu), us)  # V diag(filt) Uᴴ u
     F = Fs / c[:, :, None]
-    return Identification(F, cond, rank, kept, method, float(reg))
+    return Identification(F, cond, rank, kept, method, reg if reg == "gcv" else float(reg))
+
+
+def gcv_lambda(U, s, b, grid=np.logspace(-6, 0, 61)) -> np.ndarray:
+    """Tikhonov's λ per line by generalised cross-validation (Golub, Heath & Wahba 1979): the λ on
+    ``grid`` × σ_max minimising ‖(I − A A_λ⁺) b‖² / tr(I − A A_λ⁺)², from the SVD A = U diag(s) Vᴴ of each
+    line (U (n_f, m, k), s (n_f, k)) and the right-hand sides b (n_f, m, n_loads), all loads together."""
+    beta = np.einsum("fmk,fml->fkl", np.conj(U), b)  # (n_f, k, n_loads)
+    outside = np.maximum(np.sum(np.abs(b) ** 2, axis=(1, 2)) - np.sum(np.abs(beta) ** 2, axis=(1, 2)), 0.0)
+    m = U.shape[1]
+    lam = grid[None, :] * s[:, :1]  # (n_f, n_grid)
+    phi = s[:, None, :] ** 2 / (s[:, None, :] ** 2 + lam[:, :, None] ** 2)  # (n_f, n_grid, k)
+    resid = np.einsum("fgk,fkl->fg", (1 - phi) ** 2, np.abs(beta) ** 2) + outside[:, None]
+    dof = m - phi.sum(axis=2)
+    score = resid / np.maximum(dof, 1e-12) ** 2
+    return lam[np.arange(len(s)), np.argmin(score, axis=1)]
 
 
 def relative_error(Y, F, u) -> np.ndarray:

@@ -363,6 +363,9 @@ def test_blocked_forces_identified_in_situ_predict_another_assembly(system_file,
     assert np.median([float(r["validation_error_rel"]) for r in ident]) < 0.1 * plain
     for name in ("blocked_forces.h5", "blocked_forces.png"):
         assert (tmp_path / "tikhonov" / name).stat().st_size > 0
+    rows, ident = run("gcv", "--noise", "0.01", "--method", "tikhonov", "--reg", "gcv")  # λ chosen per line
+    assert max(abs(float(r["difference_db"])) for r in rows) < 1.0, rows
+    assert np.median([float(r["validation_error_rel"]) for r in ident]) < 0.1 * plain
     assert main(args[:-1] + ["--indicators", "car.mount1", "--out", str(tmp_path / "few"), "--no-progress"]) == 2
     assert "6 indicator DOFs for 12 unknowns" in capsys.readouterr().err and not (tmp_path / "few").exists()
     # measured responses from a file: here the direct run's, so the identification is exact again

@@ -262,6 +262,10 @@ def test_identification_reports_rank_and_regularises():
         r = identify_blocked_forces(Y, u, method, 1e-9)
         assert np.abs(r.F - F).max() < 1e-8 and np.all(r.rank == 3)
     assert np.all(relative_error(Y, F, u) < 1e-14)
+    r = identify_blocked_forces(Y, u, "tikhonov", "gcv")  # consistent data: GCV takes the smallest λ
+    assert np.abs(r.F - F).max() < 1e-6
+    with pytest.raises(InputError, match="use it with method tikhonov"):
+        identify_blocked_forces(Y, u, "tsvd", "gcv")
     Y[:, :, 2] = Y[:, :, 1]  # two unknowns no indicator can tell apart
     with pytest.raises(InputError, match=r"rank-deficient \(rank 2 of 3 unknowns, condition number"):
         identify_blocked_forces(Y, u, "none")

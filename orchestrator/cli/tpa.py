@@ -7,6 +7,18 @@ def _names(text: str) -> list[str]:
     return [x.strip() for x in str(text).split(",") if x.strip()]
 
 
+def _reg(text: str):
+    """A number, or ``gcv`` (λ chosen per line by generalised cross-validation)."""
+    import argparse
+
+    if str(text).lower() == "gcv":
+        return "gcv"
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a number or gcv") from None
+
+
 def add_parser(sub) -> None:
     t = sub.add_parser("tpa", help="component-based TPA: identify a source's blocked forces in situ (virtual test), "
                                    "validate them, transfer them to another assembly")
@@ -20,8 +32,9 @@ def add_parser(sub) -> None:
     t.add_argument("--seed", type=int, default=0, help="seed of the noise (default 0)")
     t.add_argument("--method", choices=("none", "tsvd", "tikhonov"), default="tikhonov",
                    help="inversion: plain least squares, truncated SVD or Tikhonov (default)")
-    t.add_argument("--reg", type=float, default=0.1,
-                   help="TSVD cut-off or Tikhonov λ as a fraction of the largest singular value (default 0.1)")
+    t.add_argument("--reg", type=_reg, default=0.1,
+                   help="TSVD cut-off or Tikhonov λ as a fraction of the largest singular value (default 0.1), "
+                        "or gcv: Tikhonov's λ per line by generalised cross-validation")
     t.add_argument("--transfer", default=None, metavar="SYSTEM",
                    help="another system with the same source (other bushings, another body) to predict")
     t.add_argument("--responses", default=None, metavar="FILE.h5",

@@ -126,7 +126,7 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
             other.close()
     lines = [f"wrote {out}/: blocked_forces.h5, identification.csv, tpa_transfer.csv, blocked_forces.png",
              f"{len(rows_i)} indicator DOFs for {ident.F.shape[1]} unknowns; condition number "
-             f"{ident.condition.min():.3g}–{ident.condition.max():.3g}; {method} (reg {reg:g}), noise {noise:g}"]
+             f"{ident.condition.min():.3g}–{ident.condition.max():.3g}; {method} (reg {reg}), noise {noise:g}"]
     if validate:
         plain_text = (f"{np.median(val_plain):.3g}" if np.all(np.isfinite(val_plain)) else
                       "undefined: rank-deficient lines")
@@ -225,7 +225,7 @@ def _figure(out, f, ident, err, val, val_plain) -> None:
     fig, axes = plt.subplots(2, 1, figsize=(7, 6.5), sharex=True)
     axes[0].semilogy(f, ident.condition, "k")
     axes[0].set_ylabel("condition number (scaled FRFs)")
-    axes[0].set_title(f"blocked-force identification: {ident.method}, reg {ident.reg:g}")
+    axes[0].set_title(f"blocked-force identification: {ident.method}, reg {ident.reg}")
     axes[0].grid(True, which="both", alpha=0.3)
     axes[1].semilogy(f, np.maximum(err, 1e-16), label="F_bl vs the model's −T")
     if val is not None:
