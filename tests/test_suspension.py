@@ -386,6 +386,19 @@ def test_blocked_forces_identified_in_situ_predict_another_assembly(system_file,
         h.attrs["dofs"], h.attrs["loads"] = json.dumps(dofs), json.dumps(["x", "y"])
     rows, ident = run("measured", "--method", "none", "--responses", str(tmp_path / "u.h5"))
     assert max(abs(float(r["difference_db"])) for r in rows) < 1e-6
+    m = build_system(str(tmp_path / "a.toml"), progress=False)  # and measured FRFs: here the model's
+    Y = m.receptance("arm", ["car.mount1", "car.mount2", "arm.eye1", "arm.eye2"])
+    m.close()
+    inputs = [f"arm.{i}.{d}" for i in ("eye1", "eye2") for d in DOF_NAMES]
+    for name, cols in (("y.h5", inputs), ("y_bad.h5", inputs[::-1])):
+        with h5py.File(tmp_path / name, "w") as h:
+            h["frequency_hz"], h["frf_m_per_n"] = f, Y
+            h.attrs["dofs"], h.attrs["inputs"] = json.dumps(dofs), json.dumps(cols)
+    rows, ident = run("measured_frfs", "--method", "none", "--responses", str(tmp_path / "u.h5"),
+                      "--frfs", str(tmp_path / "y.h5"))
+    assert max(abs(float(r["difference_db"])) for r in rows) < 1e-6
+    assert main(args + ["--out", str(tmp_path / "bad"), "--frfs", str(tmp_path / "y_bad.h5")]) == 2
+    assert "expected the source's DOFs ['arm.eye1.ux'" in capsys.readouterr().err
     with h5py.File(tmp_path / "short.h5", "w") as h:
         h["frequency_hz"], h["response_m"] = f, U[:, :3]
         h.attrs["dofs"], h.attrs["loads"] = json.dumps(dofs[:3]), json.dumps(["x", "y"])

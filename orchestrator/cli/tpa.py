@@ -40,8 +40,11 @@ def add_parser(sub) -> None:
     t.add_argument("--responses", default=None, metavar="FILE.h5",
                    help="measured operational responses (frequency_hz, response_m, attributes dofs, loads; docs/tpa.md) "
                         "instead of ones synthesised from the system's load")
+    t.add_argument("--frfs", default=None, metavar="FILE.h5",
+                   help="measured indicator FRFs (frequency_hz, frf_m_per_n, attributes dofs, inputs; docs/tpa.md) "
+                        "instead of the model's")
     t.add_argument("--out", required=True, help="output folder")
     options.progress(t)
     t.set_defaults(func=lambda a: run_study(a.system, a.source, a.indicators, a.out, a.validate, a.noise, a.seed,
                                             a.method, a.reg, a.transfer, not a.no_progress,
-                                            a.responses))
+                                            a.responses, a.frfs))

@@ -46,9 +46,10 @@ def _assembly_rows(label, f, direct, predicted) -> list[list]:
 @all_or_nothing
 def run_study(system: str, source: str, indicators, out: str, validate=(), noise: float = 0.0, seed: int = 0,
               method: str = "tikhonov", reg: float = 0.1, transfer: str | None = None,
-              progress: bool = True, responses: str | None = None) -> list[str]:
+              progress: bool = True, responses: str | None = None, frfs: str | None = None) -> list[str]:
     """The in-situ blocked-force chain on ``system`` (see the module docstring); ``responses``: measured
-    operational responses (:func:`read_responses`) instead of the synthesised ones. Returns report lines."""
+    operational responses (:func:`read_responses`) instead of the synthesised ones; ``frfs``: measured
+    indicator FRFs (:func:`read_frfs`) instead of the model's. Returns report lines."""
     from ..model import build_system
 
     if not (np.isfinite(noise) and noise >= 0):
@@ -78,10 +79,14 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
                                                                  [ld.name for ld in model.spec.loads])
         if measured is not None:
             _rows(measured, responses, list(indicators) + list(validate), model)  # every DOF is there
+        frf = None if frfs is None else read_frfs(frfs, model, source)
+        if frf is not None:
+            _rows(frf, frfs, list(indicators) + list(validate), model, "--frfs", "FRF row")
         prepare_output_folder(out)
         direct = model.evaluate()
         F_model = model.blocked_forces(source)
-        Yi = model.receptance(source, indicators)
+        Yi = (model.receptance(source, indicators) if frf is None
+              else _rows(frf, frfs, indicators, model, "--frfs", "FRF row"))
         ui = direct.U[:, rows_i]
         rng = np.random.default_rng(seed)
 
@@ -97,7 +102,8 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
         ident = identify_blocked_forces(Yi, ui_n, method, reg)
         val = val_plain = None
         if validate:
-            Yv = model.receptance(source, validate)
+            Yv = (model.receptance(source, validate) if frf is None
+                  else _rows(frf, frfs, validate, model, "--frfs", "FRF row"))
             uv = _rows(measured, responses, validate, model) if measured is not None else noisy(direct.U[:, rows_v])
             val = relative_error(Yv, ident.F, uv)
             try:  # the plain inverse for comparison; undefined where the set is rank-deficient
@@ -175,11 +181,44 @@ def read_responses(path, f_hz, loads) -> dict:
     return {d: u[:, k, :] for k, d in enumerate(dofs)}
 
 
-def _rows(measured: dict, path, refs, model) -> np.ndarray:
+def read_frfs(path, model, source: str) -> dict:
+    """Measured indicator FRFs (HDF5): ``frequency_hz`` (the system's lines), complex ``frf_m_per_n``
+    (n_f, m, n) [m/N, m/(N·m), rad/N, rad/(N·m); global axes], attributes ``dofs`` (JSON list, the
+    indicator DOF of each row) and ``inputs`` (JSON list, SOURCE.INTERFACE.DOF of each column: all six
+    DOFs of every interface of the source, in its interface order)."""
+    import json
+
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as h:
+            f, Y = h["frequency_hz"][()], h["frf_m_per_n"][()]
+            dofs, inputs = json.loads(h.attrs["dofs"]), json.loads(h.attrs["inputs"])
+    except (OSError, KeyError, ValueError, TypeError) as exc:
+        raise InputError(f"--frfs {path}: not an FRF file (frequency_hz, frf_m_per_n, attributes dofs and inputs): "
+                         f"{exc}") from None
+    f_hz = model.f_hz
+    if len(np.atleast_1d(f)) != len(f_hz) or not np.allclose(f, f_hz):
+        raise InputError(f"--frfs {path}: its lines are not the system's {len(f_hz)} ({f_hz[0]:g}–{f_hz[-1]:g} Hz)")
+    expected = _dof_names(model, [f"{source}.{i.name}" for i in model.components[source].interfaces])
+    if list(inputs) != expected:
+        raise InputError(f"--frfs {path}: inputs {list(inputs)[:3]}…; expected the source's DOFs {expected[:3]}… "
+                         "in its interface order")
+    if Y.shape != (len(f_hz), len(dofs), len(expected)):
+        raise InputError(f"--frfs {path}: frf_m_per_n has shape {Y.shape}, expected "
+                         f"({len(f_hz)}, {len(dofs)}, {len(expected)})")
+    if not np.all(np.isfinite(Y)):
+        k, j = np.argwhere(~np.isfinite(Y))[0][:2]
+        raise InputError(f"--frfs {path}: non-finite FRF of {dofs[j]} at {f_hz[k]:g} Hz")
+    return {d: Y[:, k, :] for k, d in enumerate(dofs)}
+
+
+def _rows(measured: dict, path, refs, model, option: str = "--responses", kind: str = "response") -> np.ndarray:
     names = _dof_names(model, refs)
     missing = [n for n in names if n not in measured]
     if missing:
-        raise InputError(f"--responses {path}: no response for {missing[:3]}{' …' if len(missing) > 3 else ''}")
+        raise InputError(f"{option} {path}: no {kind} for {missing[:3]}{' …' if len(missing) > 3 else ''} (every "
+                         "indicator and validation DOF is needed)")
     return np.stack([measured[n] for n in names], axis=1)
 
 
