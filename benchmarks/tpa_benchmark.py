@@ -11,21 +11,14 @@ on its values. Component reductions come from the disk cache (``UCI_CACHE``) whe
 from __future__ import annotations
 
 import argparse
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
-
-def timed(cmd) -> tuple[float, str]:
-    t = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    if proc.returncode != 0:
-        sys.exit(proc.stderr)
-    return time.perf_counter() - t, proc.stdout
+sys.path.insert(0, str(Path(__file__).parent))
+from orientation_benchmark import timed  # noqa: E402  (one command, timed in a fresh process)
 
 
 def main() -> None:

@@ -244,18 +244,42 @@ class System:
     def __getstate__(self):
         state = dict(self.__dict__)
         state.pop("_parts", None)
+        state.pop("_ntf_lines", None)
         return state
+
+    def _result(self, coupling: Coupling, response: Response) -> SystemResult:
+        """The power into the receiver per path and DOF (Eq 5.3) and its NTFs at the lines, of a solved
+        ``response``."""
+        rec = self.spec.receiver
+        P = response.power_into(rec)  # (n_f, nb, n_loads)
+        P = P.reshape(len(self.f_hz), -1, 6, P.shape[-1])
+        return SystemResult(response, rec, coupling.paths(rec), P, self.ntf_lines(),
+                            None if self.ntf is None else self.ntf.targets)
+
+    def ntf_lines(self) -> np.ndarray | None:
+        """The receiver's NTFs at ``f_hz`` in its interface order, interpolated once per table and grid
+        (a sweep evaluates the same lines at every point)."""
+        if self.ntf is None:
+            return None
+        key = np.asarray(self.f_hz, float).tobytes()
+        hit = self.__dict__.get("_ntf_lines")
+        if hit is None or hit[0] is not self.ntf or hit[1] != key:
+            H = self.ntf.at(self.f_hz, self.components[self.spec.receiver].interfaces)
+            hit = self._ntf_lines = (self.ntf, key, H)
+        return hit[2]
+
+    def _unit_solve(self, coupling: Coupling, parts: dict, dofs) -> np.ndarray:
+        """U (n_f, n, k) of the assembled ``parts`` under a unit force at each of the global ``dofs``."""
+        Dg, _ = coupling.assemble(parts)
+        B = np.zeros((Dg.shape[0], Dg.shape[1], len(dofs)), complex)
+        B[:, dofs, np.arange(len(dofs))] = 1.0
+        return _solve(coupling, Dg, B, self.f_hz)
 
     def evaluate(self, check: bool = True) -> SystemResult:
         coupling = self.coupling = self._coupling()  # placements may have moved
         parts = self.parts(coupling)
         U = coupling.solve(parts, self.f_hz, check=check)
-        response = Response(coupling, self.f_hz, [ld.name for ld in self.spec.loads], U, parts)
-        rec = self.spec.receiver
-        P = response.power_into(rec)  # (n_f, nb, n_loads)
-        P = P.reshape(len(self.f_hz), -1, 6, P.shape[-1])
-        ntf = None if self.ntf is None else self.ntf.at(self.f_hz, self.components[rec].interfaces)
-        return SystemResult(response, rec, coupling.paths(rec), P, ntf, None if self.ntf is None else self.ntf.targets)
+        return self._result(coupling, Response(coupling, self.f_hz, [ld.name for ld in self.spec.loads], U, parts))
 
     # -- blocked forces (component-based TPA) -------------------------------------------------------
     def _component(self, name: str, what: str):
@@ -293,11 +317,7 @@ class System:
         self._component(source, "source")
         rows = np.concatenate([self.dofs(r) for r in indicators])
         coupling = self._coupling()
-        Dg, _ = coupling.assemble(self.parts(coupling))
-        cols = coupling.maps[source]
-        B = np.zeros((Dg.shape[0], Dg.shape[1], len(cols)), complex)
-        B[:, cols, np.arange(len(cols))] = 1.0
-        return _solve(coupling, Dg, B, self.f_hz)[:, rows, :]
+        return self._unit_solve(coupling, self.parts(coupling), coupling.maps[source])[:, rows, :]
 
     def unit_force_response(self, point: str) -> tuple[SystemResult, np.ndarray]:
         """The system under a unit force (or moment) at each DOF of ``point`` (``COMPONENT.INTERFACE`` or
@@ -306,19 +326,11 @@ class System:
         coupling = self.coupling = self._coupling()
         dofs = self.dofs(point)
         parts = {n: (D, np.zeros(D.shape[:2] + (len(dofs),), complex)) for n, (D, _) in self.parts(coupling).items()}
-        Dg, _ = coupling.assemble(parts)
-        B = np.zeros((Dg.shape[0], Dg.shape[1], len(dofs)), complex)
-        B[:, dofs, np.arange(len(dofs))] = 1.0
-        U = _solve(coupling, Dg, B, self.f_hz)
+        U = self._unit_solve(coupling, parts, dofs)
         from components.contract import DOF_NAMES
 
         names = [f"{point}.{DOF_NAMES[k % 6]}" if point.count(".") == 1 else point for k in range(len(dofs))]
-        response = Response(coupling, self.f_hz, names, U, parts)
-        rec = self.spec.receiver
-        P = response.power_into(rec).reshape(len(self.f_hz), -1, 6, U.shape[-1])
-        ntf = None if self.ntf is None else self.ntf.at(self.f_hz, self.components[rec].interfaces)
-        return (SystemResult(response, rec, coupling.paths(rec), P, ntf, None if self.ntf is None else self.ntf.targets),
-                dofs)
+        return self._result(coupling, Response(coupling, self.f_hz, names, U, parts)), dofs
 
     def evaluate_blocked(self, source: str, F_bl) -> SystemResult:
         """The system driven by blocked forces ``F_bl`` (n_f, nb, n_loads; global axes) at ``source``'s
@@ -334,11 +346,7 @@ class System:
                              "interface DOFs, loads)")
         parts[source] = (D, -F_bl)
         U = coupling.solve(parts, self.f_hz)
-        response = Response(coupling, self.f_hz, [ld.name for ld in self.spec.loads], U, parts)
-        rec = self.spec.receiver
-        P = response.power_into(rec).reshape(len(self.f_hz), -1, 6, U.shape[-1])
-        ntf = None if self.ntf is None else self.ntf.at(self.f_hz, self.components[rec].interfaces)
-        return SystemResult(response, rec, coupling.paths(rec), P, ntf, None if self.ntf is None else self.ntf.targets)
+        return self._result(coupling, Response(coupling, self.f_hz, [ld.name for ld in self.spec.loads], U, parts))
 
     def close(self):
         for c in self.components.values():

@@ -47,7 +47,9 @@ def write_results(out: str, model, res) -> list[str]:
             for n, F in res.interface_forces().items():  # F = D′U + T′ on each component, global axes
                 h[f"interface_force/{n}"] = F
     # share of the power through each path over the whole band and over 400–500 Hz (thesis Fig 5.5)
-    bands = [(float(f[0]), float(f[-1]))] + ([(400.0, 500.0)] if f[0] <= 400.0 and f[-1] >= 500.0 else [])
+    from .targets import bands as share_bands
+
+    bands = share_bands(f)
     rows = []
     for li, load in enumerate(res.loads):
         for lo, hi in bands:

@@ -129,7 +129,7 @@ def _key(model, points, chunk_size: int) -> str:
         h.update(np.asarray(pl.position, float).tobytes() + np.asarray(pl.angles_deg, float).tobytes())
     if getattr(model, "ntf", None) is not None:  # the targets' NTFs, as evaluated
         h.update(json.dumps(model.ntf.targets).encode())
-        h.update(np.ascontiguousarray(model.ntf.at(model.f_hz, model.components[model.spec.receiver].interfaces)).tobytes())
+        h.update(np.ascontiguousarray(model.ntf_lines()).tobytes())
     h.update(json.dumps([[[c, p, float(v)] for (c, p), v in pt.items()] for pt in points]).encode())
     return h.hexdigest()[:16]
 

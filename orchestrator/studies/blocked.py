@@ -152,33 +152,43 @@ def _dof_names(model, refs) -> list[str]:
     return out
 
 
-def read_responses(path, f_hz, loads) -> dict:
-    """Measured operational responses (HDF5): ``frequency_hz`` (the system's lines), complex
-    ``response_m`` (n_f, m, n_loads) [m, rad; global axes], attributes ``dofs`` (JSON list of
-    COMPONENT.INTERFACE.DOF, one per row) and ``loads`` (JSON list, the system's load names)."""
+def _read_dof_table(path, option: str, dataset: str, columns_attr: str, columns: list, label: str, f_hz,
+                    what: str) -> dict:
+    """{indicator DOF: (n_f, n_columns)} of an HDF5 table: ``frequency_hz`` (the system's lines), complex
+    ``dataset`` (n_f, m, n_columns), attributes ``dofs`` (JSON list, the DOF of each row) and
+    ``columns_attr`` (JSON list that must equal ``columns``); every mismatch is one message."""
     import json
 
     import h5py
 
     try:
         with h5py.File(path, "r") as h:
-            f, u = h["frequency_hz"][()], h["response_m"][()]
-            dofs, lds = json.loads(h.attrs["dofs"]), json.loads(h.attrs["loads"])
+            f, X = np.atleast_1d(h["frequency_hz"][()]), h[dataset][()]
+            dofs, cols = json.loads(h.attrs["dofs"]), json.loads(h.attrs[columns_attr])
     except (OSError, KeyError, ValueError, TypeError) as exc:
-        raise InputError(f"--responses {path}: not a response file (frequency_hz, response_m, attributes dofs and "
-                         f"loads): {exc}") from None
+        raise InputError(f"{option} {path}: not a {what} file (frequency_hz, {dataset}, attributes dofs and "
+                         f"{columns_attr}): {exc}") from None
     if len(f) != len(f_hz) or not np.allclose(f, f_hz):
-        raise InputError(f"--responses {path}: its {len(f)} lines are not the system's {len(f_hz)} "
+        raise InputError(f"{option} {path}: its {len(f)} lines are not the system's {len(f_hz)} "
                          f"({f_hz[0]:g}–{f_hz[-1]:g} Hz)")
-    if list(lds) != list(loads):
-        raise InputError(f"--responses {path}: loads {lds}, the system has {loads}")
-    if u.shape != (len(f), len(dofs), len(loads)):
-        raise InputError(f"--responses {path}: response_m has shape {u.shape}, expected "
-                         f"({len(f)}, {len(dofs)}, {len(loads)})")
-    if not np.all(np.isfinite(u)):
-        k, j = np.argwhere(~np.isfinite(u))[0][:2]
-        raise InputError(f"--responses {path}: non-finite response of {dofs[j]} at {f[k]:g} Hz")
-    return {d: u[:, k, :] for k, d in enumerate(dofs)}
+    if list(cols) != list(columns):
+        raise InputError(f"{option} {path}: {columns_attr} {list(cols)[:3]}…; expected {label} {list(columns)[:3]}… "
+                         "in that order")
+    if X.shape != (len(f), len(dofs), len(columns)):
+        raise InputError(f"{option} {path}: {dataset} has shape {X.shape}, expected ({len(f)}, {len(dofs)}, "
+                         f"{len(columns)})")
+    if not np.all(np.isfinite(X)):
+        k, j = np.argwhere(~np.isfinite(X))[0][:2]
+        raise InputError(f"{option} {path}: non-finite {what} of {dofs[j]} at {f[k]:g} Hz")
+    return {d: X[:, k, :] for k, d in enumerate(dofs)}
+
+
+def read_responses(path, f_hz, loads) -> dict:
+    """Measured operational responses (HDF5): ``frequency_hz`` (the system's lines), complex
+    ``response_m`` (n_f, m, n_loads) [m, rad; global axes], attributes ``dofs`` (JSON list of
+    COMPONENT.INTERFACE.DOF, one per row) and ``loads`` (JSON list, the system's load names)."""
+    return _read_dof_table(path, "--responses", "response_m", "loads", list(loads), "the system's loads", f_hz,
+                           "response")
 
 
 def read_frfs(path, model, source: str) -> dict:
@@ -186,31 +196,8 @@ def read_frfs(path, model, source: str) -> dict:
     (n_f, m, n) [m/N, m/(N·m), rad/N, rad/(N·m); global axes], attributes ``dofs`` (JSON list, the
     indicator DOF of each row) and ``inputs`` (JSON list, SOURCE.INTERFACE.DOF of each column: all six
     DOFs of every interface of the source, in its interface order)."""
-    import json
-
-    import h5py
-
-    try:
-        with h5py.File(path, "r") as h:
-            f, Y = h["frequency_hz"][()], h["frf_m_per_n"][()]
-            dofs, inputs = json.loads(h.attrs["dofs"]), json.loads(h.attrs["inputs"])
-    except (OSError, KeyError, ValueError, TypeError) as exc:
-        raise InputError(f"--frfs {path}: not an FRF file (frequency_hz, frf_m_per_n, attributes dofs and inputs): "
-                         f"{exc}") from None
-    f_hz = model.f_hz
-    if len(np.atleast_1d(f)) != len(f_hz) or not np.allclose(f, f_hz):
-        raise InputError(f"--frfs {path}: its lines are not the system's {len(f_hz)} ({f_hz[0]:g}–{f_hz[-1]:g} Hz)")
     expected = _dof_names(model, [f"{source}.{i.name}" for i in model.components[source].interfaces])
-    if list(inputs) != expected:
-        raise InputError(f"--frfs {path}: inputs {list(inputs)[:3]}…; expected the source's DOFs {expected[:3]}… "
-                         "in its interface order")
-    if Y.shape != (len(f_hz), len(dofs), len(expected)):
-        raise InputError(f"--frfs {path}: frf_m_per_n has shape {Y.shape}, expected "
-                         f"({len(f_hz)}, {len(dofs)}, {len(expected)})")
-    if not np.all(np.isfinite(Y)):
-        k, j = np.argwhere(~np.isfinite(Y))[0][:2]
-        raise InputError(f"--frfs {path}: non-finite FRF of {dofs[j]} at {f_hz[k]:g} Hz")
-    return {d: Y[:, k, :] for k, d in enumerate(dofs)}
+    return _read_dof_table(path, "--frfs", "frf_m_per_n", "inputs", expected, "the source's DOFs", model.f_hz, "FRF")
 
 
 def _rows(measured: dict, path, refs, model, option: str = "--responses", kind: str = "response") -> np.ndarray:
