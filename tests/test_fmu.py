@@ -493,14 +493,10 @@ def test_ecos_command_line_runs_the_native_fmu_without_any_setup(block, fmus, tm
     assert np.abs(got - D[:, 0, 0].real).max() <= 1e-5 * np.abs(D[:, 0, 0]).max()  # ecos writes %f
 
 
-BROKEN_SCRIPT = """
-import dataclasses, json, os, sys
-import numpy as np
+FOREIGN_SCRIPT = """
+import json, os, sys
 from pythonfmu.builder import FmuBuilder
-from components.parts import cross_structure as ts
 from components.errors import InputError
-from components.reduction import craig_bampton
-from fmus.build import build_fmu
 from fmus.loader import FMUComponent
 
 tmp = sys.argv[1]
@@ -522,16 +518,26 @@ with open(script, "w") as fh:
         "    def do_step(self, t, h):\\n"
         "        return True\\n")
 foreign = FmuBuilder.build_FMU(script, dest=tmp)  # pythonfmu's own build: its buggy export library
-try:
-    FMUComponent(foreign)
-    results.append("accepted")
-except InputError as exc:
-    results.append(str(exc))
-try:
-    FMUComponent(foreign)
-    results.append("accepted")
-except InputError as exc:
-    results.append(str(exc))
+for _ in range(2):  # the first is instantiated (then refused), the second is refused without instantiating
+    try:
+        FMUComponent(foreign)
+        results.append("accepted")
+    except InputError as exc:
+        results.append(str(exc))
+print("RESULT " + json.dumps(results), flush=True)
+"""
+
+NAN_SCRIPT = """
+import dataclasses, json, os, sys
+import numpy as np
+from components.parts import cross_structure as ts
+from components.errors import InputError
+from components.reduction import craig_bampton
+from fmus.build import build_fmu
+from fmus.loader import FMUComponent
+
+tmp = sys.argv[1]
+results = []
 block = craig_bampton(ts.build(h=0.02, e_rel=1e-4).substructures["sub2"], "uci", modes=10)
 w2 = block.omega2.copy()
 w2[0] = (2 * np.pi * 100.0) ** 2  # undamped inner mode exactly at 100 Hz
@@ -553,10 +559,15 @@ print("RESULT " + json.dumps(results), flush=True)
 def test_fmu_breaking_the_contract_is_refused(tmp_path):
     """An FMU without the interface metadata, a second instance of an FMU carrying pythonfmu's own export
     library, and FMUs (both kinds) whose outputs turn non-finite at 100 Hz are refused with messages naming
-    the file, the variables and the frequency."""
-    missing, second, nan_py, nan_native = run_script(BROKEN_SCRIPT, tmp_path)
+    the file, the variables and the frequency.
+
+    pythonfmu's own export library corrupts the heap of the process that instantiates it (it releases a
+    borrowed reference to the slave module's dict), so the foreign FMU gets a process of its own that does
+    nothing else after the instantiation."""
+    missing, second = run_script(FOREIGN_SCRIPT, tmp_path)
     assert "missing contract variable" in missing and "interface_name[1]" in missing
     assert "instantiated once per process" in second
+    nan_py, nan_native = run_script(NAN_SCRIPT, tmp_path)
     for nan in (nan_py, nan_native):
         assert "nan_block.fmu" in nan and "non-finite outputs at 100 Hz" in nan
 
