@@ -8,7 +8,7 @@ import tempfile
 from components.errors import InputError
 
 from .io import all_or_nothing, prepare_output_folder
-from .registry import make_builtin, shipped_parts
+from .registry import make_builtin, model_ntf, shipped_parts
 
 
 @all_or_nothing
@@ -79,7 +79,7 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
             export_ssp({n: os.path.join(tmp, f"{n}.fmu") for n in names}, connections(), out, name=system)
             return [f"wrote {out}"]
         spec = load_system(system)
-        fmus, params = {}, {}
+        fmus, params, built = {}, {}, {}
         from tqdm import tqdm
 
         for name, c in tqdm(spec.components.items(), desc=f"export {spec.name}", unit="FMU", disable=not progress):
@@ -91,6 +91,8 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
             if c.file is not None and c.parameters:
                 comp.set_parameters(c.parameters)
             fmus[name] = str(build_fmu(comp, tmp, name, native=native))
+            built[name] = comp
+        model_ntf(spec, built)  # a receiver's own acoustic model travels as its table on the system's lines
         f = spec.frequencies
         frequencies = (f[0], f[-1], f[1] - f[0] if len(f) > 1 else 1.0)
         ntf = spec.components[spec.receiver].ntf

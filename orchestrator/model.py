@@ -383,8 +383,14 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
 
     spec = load_system(system)
     spec.strict = bool(spec.strict or strict)
+    from .registry import model_ntf
+    from .system import ModelNTF
+
     ntf = spec.components[spec.receiver].ntf
-    if ntf is not None:  # the NTF table must cover the system's lines: refused before any build
+    if isinstance(ntf, ModelNTF) and np.min(spec.frequencies) <= 0:
+        raise InputError(f"{spec.path}: component {spec.receiver!r}: ntf = \"model\" needs frequencies > 0 Hz (a free "
+                         "body's NTF has no static limit); start the [frequencies] above 0")
+    if ntf is not None and not isinstance(ntf, ModelNTF):  # a table must cover the lines: refused before any build
         try:
             ntf.at(spec.frequencies)
         except InputError as exc:
@@ -405,6 +411,7 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
         for name, c in tqdm(spec.components.items(), desc=f"components of {spec.name}", disable=not progress,
                             unit="component"):
             comps[name] = make_component(c)
+        model_ntf(spec, comps)
         return System(spec, comps)
     except BaseException:
         for c in comps.values():

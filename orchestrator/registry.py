@@ -61,6 +61,22 @@ def make_component(spec):
     return comp
 
 
+def model_ntf(spec, components: dict) -> None:
+    """Tabulate a receiver's ``ntf = "model"`` on the system's lines from its built-in acoustic model (the
+    receiver itself, or — when it runs as an FMU — the same built-in part from the cache)."""
+    from .system import ModelNTF
+
+    c = spec.components[spec.receiver]
+    if not isinstance(c.ntf, ModelNTF):
+        return
+    module = BUILTIN[c.ntf.kind]
+    comp = components.get(spec.receiver)
+    if not getattr(comp, "outputs", None):
+        comp = make_builtin(c.ntf.kind, c.ntf.parameters, spec.receiver)
+    ntf = module.noise_transfer_functions(comp, c.ntf.parameters, spec.frequencies, spec.receiver)
+    c.ntf = ntf.select(c.ntf.targets) if c.ntf.targets else ntf
+
+
 def shipped_parts(quick: bool = False) -> dict[str, tuple[str, dict]]:
     """{name: (kind, parameters)} of the parts ``uci build`` makes without names: the seven substructures of
     the test structure, the suspension's link arm, bushing and car body, and the rim and tyre of

@@ -35,6 +35,24 @@ from components.parts import BUILTIN
 
 
 @dataclass
+class ModelNTF:
+    """``ntf = "model"``: the receiver's own acoustic model (a built-in kind with ``noise_transfer_functions``),
+    tabulated on the system's lines once the receiver is built (:func:`orchestrator.registry.model_ntf`)."""
+
+    available: list  # the model's target names
+    kind: str = ""  # the receiver's built-in model and its parameters (kept when --fmus swaps it for an FMU)
+    parameters: dict = field(default_factory=dict)
+    targets: list | None = None  # the ones the system file asks for (None: all)
+
+    def select(self, targets) -> "ModelNTF":
+        unknown = [t for t in targets if t not in self.available]
+        if unknown:
+            raise InputError(f"target(s) {unknown} are not in the receiver's acoustic model (it has "
+                             f"{', '.join(self.available)})")
+        return ModelNTF(self.available, self.kind, self.parameters, list(targets))
+
+
+@dataclass
 class ComponentSpec:
     """One ``[components.NAME]`` entry: a built-in ``kind`` (the file's ``model`` key), an FMU or a file."""
 
@@ -204,11 +222,25 @@ def load_system(system: str) -> SystemSpec:
                 raise InputError(f"{w}: {p} not found")
         if "sha256" in c:
             _check_pin(c["sha256"], spec.fmu or spec.file, w)
-        if "ntf" in c:
+        if c.get("ntf") == "model":
+            kind = c.get("model")
+            if kind not in BUILTIN or not hasattr(BUILTIN[kind], "noise_transfer_functions"):
+                models = [k for k, m in BUILTIN.items() if hasattr(m, "noise_transfer_functions")]
+                raise InputError(f"{w}: ntf = \"model\" needs a built-in model with an acoustic model "
+                                 f"({', '.join(models)}); {kind or 'this component'!r} has none: give an NTF table "
+                                 "(ntf = \"FILE\")")
+            if "ntf_interface_nodes" in c or "ntf_target_nodes" in c:
+                raise InputError(f"{w}: ntf_interface_nodes/ntf_target_nodes belong to a UFF58 ntf table")
+            try:
+                params = dict(c.get("parameters", {}))
+                spec.ntf = ModelNTF(BUILTIN[kind].ntf_targets(params, name), kind, params)
+            except InputError as exc:
+                raise InputError(f"{w}: ntf = \"model\": {exc}") from None
+        elif "ntf" in c:
             from components.formats.ntf import read_ntf
 
             if not isinstance(c["ntf"], str):
-                raise InputError(f"{w}: ntf = {c['ntf']!r}: expected a path (a string) to an NTF table")
+                raise InputError(f"{w}: ntf = {c['ntf']!r}: expected a path (a string) to an NTF table or \"model\"")
             maps = [c.get(k) for k in ("ntf_interface_nodes", "ntf_target_nodes")]
             for k, v in zip(("ntf_interface_nodes", "ntf_target_nodes"), maps):
                 if v is not None and not isinstance(v, dict):

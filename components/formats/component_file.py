@@ -44,6 +44,7 @@ def save_component(component, path) -> None:
                 "valid_hz": component.valid_hz}
         arrays = {k: getattr(component, k) for k in ARRAYS}
         arrays.update({f"G__{k}": g for k, g in component.loads.items()})
+        arrays.update({f"O__{k}": o for k, o in component.outputs.items()})
         compress = False
     else:
         raise InputError(f"component {component.name!r} ({type(component).__name__}) has no component-file form; "
@@ -93,8 +94,9 @@ def load_component(path):
         raise InputError(f"{path}: a damaged {FORMAT} file: meta {type(exc).__name__}: {exc}") from None
     _check_blocks(path, arrays, 6 * len(interfaces))
     loads = {k[3:]: v for k, v in arrays.items() if k.startswith("G__")}
+    outputs = {k[3:]: v for k, v in arrays.items() if k.startswith("O__")}
     return ReducedModel(name, method, interfaces, *(arrays[k].astype(float) for k in ARRAYS), loads,
-                        valid_hz=meta.get("valid_hz"))
+                        valid_hz=meta.get("valid_hz"), outputs=outputs)
 
 
 def _check_blocks(path, arrays, nb: int) -> None:
@@ -118,6 +120,8 @@ def _check_blocks(path, arrays, nb: int) -> None:
     for k, g in arrays.items():
         if k.startswith("G__") and g.shape != (nb + m,):
             raise InputError(f"{path}: load {k[3:]!r} has shape {g.shape}; expected ({nb + m},)")
+        if k.startswith("O__") and (g.ndim != 2 or g.shape[1] != nb + m):
+            raise InputError(f"{path}: output {k[3:]!r} has shape {g.shape}; expected (n, {nb + m})")
 
 
 def read_component(path, where: str = ""):

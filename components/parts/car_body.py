@@ -16,6 +16,14 @@ docs/suspension.md gives its numbers). Frame in the suspension's global frame:
   the rails' and cross members' lower faces), which adds the panel modal density of a body-in-white —
   ~170 modes below 500 Hz instead of ~23 — at 65 000 FE DOFs and a reduction of a few minutes.
 
+Design ``floor_panel`` also has a **cabin**: the air cavity on the far side of the floor panel from the frame
+and the suspension (z < −0.171 in body axes), a rigid-walled box of a small car's passenger compartment,
+2.50 × 1.40 × 1.10 m, whose wall is the panel over 1.70 × 0.94 m of it and elsewhere moves with the body's
+rigid-body motion (:mod:`components.acoustics`). Its NTFs p/F from the mounts to the targets
+:data:`TARGETS_XY` (driver's and rear passenger's ear, 0.70 m from the floor) make the system file's
+``ntf = "model"``. The air is coupled both ways (its stiffness and mass load the panel, which changes the mount
+dynamic stiffness below ~150 Hz): the reduced body carries the cabin's acoustic modes as inner coordinates.
+
 Interfaces ``mount1``/``mount2``: the top-face nodes of the brackets, rigid (UCI), with the reference
 point at the bushing centre above (the bracket/bolt is taken rigid), component axes. CB-UCI with all
 fixed-interface modes below ``freq_limit``.
@@ -31,6 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..acoustics import BoxCavity, wall_coupling, with_cavity
 from ..errors import InputError
 from ..fe.interfaces import make_interface
 from ..fe.materials import STEEL
@@ -39,7 +48,11 @@ from ..fe.solid import FEModel
 from ..reduction.craig_bampton import Substructure, reduce_uci
 from .base import number, take
 
-PARAMETERS = {"design": "ladder", "loss_factor": 0.04, "mesh_size": None, "freq_limit": None}
+# cabin_loss_factor: the cabin air with its trim, η = 2ζ with ζ = 5 % of critical for the low acoustic modes of
+# a trimmed cabin (2–10 % is the range of modal tests of passenger compartments; docs/acoustics.md)
+PARAMETERS = {"design": "ladder", "loss_factor": 0.04, "mesh_size": None, "freq_limit": None,
+              "cabin_loss_factor": 0.10}
+OUTPUT = "cabin_pressure"  # the reduced body's output: pressure at TARGETS_XY, per unit interface force
 CACHED = True
 TRIMMED_ETA = 0.04  # trimmed body (0.03–0.05); a bare body-in-white 0.01–0.02
 MOUNTS = {"mount1": np.array([0.0, 0.0, 0.0]), "mount2": np.array([0.0, 0.40, 0.0])}
@@ -61,6 +74,7 @@ class CarBodyDesign:
     floor_thickness: float = 0.0  # 0: no floor panel
     mesh_size: tuple = (0.04, 0.02, 0.02)
     freq_limit: float = 2000.0
+    cabin: bool = False  # a cabin cavity on the floor panel (needs one)
 
 
 DESIGNS = {
@@ -68,8 +82,12 @@ DESIGNS = {
     # the panel's bending wave at 500 Hz is 0.14 m long: 40 mm triquadratic elements (3.5 per wavelength);
     # modes up to 2 × 500 Hz
     "floor_panel": CarBodyDesign("floor_panel", floor_thickness=0.001, mesh_size=(0.04, 0.04, 0.02),
-                                 freq_limit=1000.0),
+                                 freq_limit=1000.0, cabin=True),
 }
+CABIN_LENGTHS = (2.50, 1.40, 1.10)  # a small car's compartment: first longitudinal mode 69 Hz
+CABIN_X0, CABIN_Y0 = -1.50, -0.50  # the floor panel (x −1.10 … 0.60, y −0.27 … 0.67) centred in its floor
+EAR_HEIGHT = 0.70  # a seated occupant's ear above the floor [m]
+TARGETS_XY = {"driver_ear": (0.10, -0.15), "rear_ear": (-0.85, 0.55)}
 
 
 def design(name: str) -> CarBodyDesign:
@@ -93,6 +111,24 @@ def boxes(d: CarBodyDesign | None = None):
     if d.floor_thickness > 0:
         out.append(("body", (X0, RAILS_Y[0] - W / 2, Z0 - d.floor_thickness), (X1, RAILS_Y[1] + W / 2, Z0)))
     return out
+
+
+def cabin(d: CarBodyDesign, eta: float = PARAMETERS["cabin_loss_factor"], f_max: float | None = None):
+    """The cabin cavity of design ``d`` (modes to ``f_max``, default 1.5 × its freq_limit) and its targets
+    {name: point}."""
+    if not d.cabin:
+        raise InputError(f"car body design {d.name!r} has no cabin (no floor panel for the air to see); design "
+                         "'floor_panel' has one, or give the receiver an NTF table (ntf = \"FILE\")")
+    top = Z0 - d.floor_thickness  # the panel's cabin-side face
+    cav = BoxCavity((CABIN_X0, CABIN_Y0, top - CABIN_LENGTHS[2]), CABIN_LENGTHS,
+                    f_max=1.5 * d.freq_limit if f_max is None else f_max, eta=eta)
+    return cav, {t: (x, y, top - EAR_HEIGHT) for t, (x, y) in TARGETS_XY.items()}
+
+
+def cabin_coupling(model: FEModel, d: CarBodyDesign, cav: BoxCavity):
+    """How the floor panel's cabin-side face drives the cabin (:func:`components.acoustics.wall_coupling`)."""
+    face = Z0 - d.floor_thickness
+    return wall_coupling(model, lambda x, y, z: np.abs(z - face) < 1e-9, 2, -1.0, cav)
 
 
 def build(h=None, order: int = 2, d: CarBodyDesign | None = None, loss_factor: float = TRIMMED_ETA) -> Substructure:
@@ -121,6 +157,45 @@ def make(parameters: dict, name: str = "car"):
             raise InputError(f"parameter mesh_size = {ms!r} must be three element sizes [m] (x, y, z)")
         h = d.mesh_size if ms is None else tuple(number(v, "mesh_size") for v in ms)
         limit = d.freq_limit if p["freq_limit"] is None else float(p["freq_limit"])
-        return reduce_uci(build(h=h, d=d, loss_factor=float(p["loss_factor"])), limit, name)
+        sub = build(h=h, d=d, loss_factor=float(p["loss_factor"]))
+        if not d.cabin:
+            return reduce_uci(sub, limit, name)
+        # the panel's motion as the cabin sees it, kept through the reduction, then the air coupled in
+        # cavity modes to 1.5 × the structure's mode limit (2.25 × its validity): ≤ 0.1 % truncation in p at a
+        # third of the modes' limit, ~1.5 % at the validity limit (docs/acoustics.md)
+        cav, targets = cabin(d, number(p["cabin_loss_factor"], "cabin_loss_factor", positive=False), 1.5 * limit)
+        wall = cabin_coupling(sub.model, d, cav)
+        sub.outputs = wall.observations()
+        red = reduce_uci(sub, limit, name)
+        return with_cavity(red, wall.reduced(red.outputs), cav, list(targets.values()), OUTPUT)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
+
+
+def ntf_targets(parameters: dict, name: str = "car") -> list[str]:
+    """The cabin targets of a body built with ``parameters`` (refused for a design without a cabin)."""
+    p = take({k: v for k, v in parameters.items() if k in PARAMETERS}, PARAMETERS, f"component {name!r}")
+    cabin(design(p["design"]))
+    return list(TARGETS_XY)
+
+
+def noise_transfer_functions(component, parameters: dict, f_hz, name: str = "car"):
+    """The NTFs p/F from the body's mounts to its cabin's :data:`TARGETS_XY` at ``f_hz`` (``ntf = "model"``),
+    from a body :func:`make` built with ``parameters``: the output of the body and its air coupled both ways."""
+    from ..tpa import NoiseTransferFunctions
+
+    where = f"component {name!r}"
+    p = take({k: v for k, v in parameters.items() if k in PARAMETERS}, PARAMETERS, where)
+    try:
+        cabin(design(p["design"]))
+        if OUTPUT not in getattr(component, "outputs", {}):
+            raise InputError("the body was reduced without its cabin")
+        f_hz = np.atleast_1d(np.asarray(f_hz, float))
+        if np.any(f_hz <= 0):
+            raise InputError(f"the cabin model's NTFs need frequencies > 0 Hz (a free body has no static response; "
+                             f"got {f_hz.min():g} Hz)")
+        H = component.output_frf(f_hz, OUTPUT)
+        return NoiseTransferFunctions(f_hz, list(TARGETS_XY), [i.name for i in component.interfaces], H,
+                                      f"{where} cabin model")
     except InputError as exc:
         raise InputError(f"{where}: {exc}") from None

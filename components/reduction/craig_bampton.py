@@ -10,7 +10,8 @@ Thesis ch. 4. Partition the free DOFs of a substructure into interface DOFs Σ a
   Ψ_Σ = I for **classic CB** (one mode per interface DOF) or Ψ_Σ = blockdiag(rigid modes) for
   **CB-UCI** (six modes per interface, :func:`components.fe.interfaces.rigid_modes`).
 
-Projected matrices (Eq 4.8–4.10): S = ΘᵀKΘ, S_η = ΘᵀK_ηΘ, W = ΘᵀMΘ, G = ΘᵀF. With
+Projected matrices (Eq 4.8–4.10): S = ΘᵀKΘ, S_η = ΘᵀK_ηΘ, W = ΘᵀMΘ, G = ΘᵀF, and for each
+observation y = O u of the substructure (panel motion seen by a cavity, …) its reduced form OΘ. With
 mass-normalised modes W_ΛΛ = I and S_ΛΛ = diag(ω_n²), and S_ΣΛ = 0 since Ψ is static: the block
 form of :class:`components.reduction.ReducedModel`, which condenses it to D(ω), T(ω) (Eq 5.1).
 
@@ -58,6 +59,7 @@ class Substructure:
     interfaces: list[MeshInterface]
     fixed: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     loads: dict[str, np.ndarray] = field(default_factory=dict)
+    outputs: dict = field(default_factory=dict)  # {name: (n_out, ndof) observation matrix O, y = O u}
 
     def __post_init__(self):
         self.fixed = np.unique(np.asarray(self.fixed, int))
@@ -80,6 +82,10 @@ class Substructure:
             if np.shape(f) != (self.model.ndof,):
                 raise InputError(f"substructure {self.name!r}: load {k!r} has shape {np.shape(f)}, "
                                  f"expected ({self.model.ndof},)")
+        for k, o in self.outputs.items():
+            if o.ndim != 2 or o.shape[1] != self.model.ndof:
+                raise InputError(f"substructure {self.name!r}: output {k!r} has shape {o.shape}, "
+                                 f"expected (n, {self.model.ndof})")
 
     def free_dofs(self) -> np.ndarray:
         return np.setdiff1d(np.arange(self.model.ndof), FEModel.dofs_of(self.fixed))
@@ -249,11 +255,15 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
         KeP = Ke[:, i_idx] @ phi
         Se_bb, Se_bi, Se_ii = sym(psi.T @ (Ke @ psi)), psi.T @ KeP, sym(phi.T @ KeP[i_idx])
     G = {name: np.concatenate([psi.T @ f[free], phi.T @ f[free][i_idx]]) for name, f in sub.loads.items()}
+    outputs = {}
+    for name, o in sub.outputs.items():  # observations y = O u = (O Θ) q, projected like the loads
+        o = o.tocsr()[:, free] if hasattr(o, "tocsr") else np.asarray(o)[:, free]
+        outputs[name] = np.hstack([np.asarray(o @ psi), np.asarray(o[:, i_idx] @ phi)])
     theta = np.hstack([psi, _embed(phi, i_idx, free.size)]) if keep_basis else None
     timings["projection"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
     return ReducedModel(sub.name, f"cb-{interface}", interfaces, S_bb, Se_bb, W_bb, Se_bi, W_bi, w2, Se_ii, G,
-                        theta, free, model.ndof, timings, valid)
+                        theta, free, model.ndof, timings, valid, outputs)
 
 
 def _embed(phi, rows, n):

@@ -29,6 +29,7 @@ from ..errors import InputError, ModelError
 UNLIMITED_HZ = 1e5  # the validity declared for an exact condensation (no inner modes dropped)
 MEMO_BYTES = 512 * 2**20  # per component: memoised D(ω) of recent frequency grids …
 MEMO_GRIDS = 8  # … at most this many (an FMU asks one line at a time)
+COMPLEX_MODES_MIN = 200  # a full S^η_ΛΛ with this many inner modes is diagonalised once (complex modes)
 ARRAYS = ("S_bb", "Se_bb", "W_bb", "Se_bi", "W_bi", "omega2", "Se_ii")  # the file form's blocks
 
 
@@ -46,6 +47,8 @@ class ReducedModel:
     basis, free_dofs, ndof_fe : Θ on the FE model's free DOFs, kept on request to recover displacements
     valid_hz : the highest frequency the reduction is declared valid to (its kept inner modes reach 1.5 ×
         that, the usual rule); None: 1/1.5 of its highest inner mode (:data:`UNLIMITED_HZ` without any)
+    outputs : {name: reduced observation matrix OΘ (n_out, n_dofs + m)}: linear functions y = OΘ q of the
+        substructure's motion kept through the reduction (:meth:`output_frf`)
     """
 
     name: str
@@ -64,6 +67,7 @@ class ReducedModel:
     ndof_fe: int = 0
     timings: dict = field(default_factory=dict)
     valid_hz: float | None = None
+    outputs: dict = field(default_factory=dict)
 
     def __post_init__(self):
         self.diagonal = self.Se_ii.ndim == 1
@@ -157,8 +161,39 @@ class ReducedModel:
         """One frequency line of Eq 5.1: D = A_ΣΣ − A_ΣΛ A_ΛΛ⁻¹ A_ΛΣ, T = −(G_Σ − A_ΣΛ A_ΛΛ⁻¹ G_Λ),
         for the generalised load vector ``g`` (:func:`components.evaluation.reduced_line`, the kernel the
         FMUs run too). Not memoised."""
-        return evaluation.reduced_line(f_hz, self.S_bb, self.Se_bb, self.W_bb, self.Se_bi, self.W_bi, self.omega2,
-                                       self.Se_ii, g)
+        modes = self._complex_modes()
+        if modes is None:
+            return evaluation.reduced_line(f_hz, self.S_bb, self.Se_bb, self.W_bb, self.Se_bi, self.W_bi,
+                                           self.omega2, self.Se_ii, g)
+        mu, V, SeV, WV = modes  # A_ΛΛ = V diag(μ − ω²) Vᵀ: A_ΣΛ A_ΛΛ⁻¹ = (A_ΣΛ V) diag(1/(μ − ω²)) Vᵀ
+        w2 = (2 * np.pi * f_hz) ** 2
+        nb = self.n_dofs
+        AV = 1j * SeV - w2 * WV
+        Y = AV / (mu - w2)
+        A_bb = self.S_bb + 1j * self.Se_bb - w2 * self.W_bb
+        return A_bb - Y @ AV.T, -(g[:nb] - Y @ (V.T @ g[nb:]))
+
+    def _complex_modes(self):
+        """For a large full S^η_ΛΛ: μ, V with diag(ω_n²) + iS^η_ΛΛ = V diag(μ) Vᵀ, VᵀV = I (complex modes,
+        computed once), and S^η_ΣΛ V, W_ΣΛ V — each line then costs O(n_Σ² m) instead of an (m, m) solve.
+        None where S^η_ΛΛ is diagonal, small, or its modes are too close to separate accurately."""
+        if self.diagonal or self.n_modes < COMPLEX_MODES_MIN:
+            return None
+        key = (self.Se_ii.ctypes.data, self.Se_bi.ctypes.data)
+        hit = self.__dict__.get("_cmodes")
+        if hit is not None and hit[0] == key:
+            return hit[1]
+        import scipy.linalg as sla
+
+        A = np.diag(self.omega2) + 1j * self.Se_ii
+        mu, V = sla.eig(A)
+        V = V / np.sqrt(np.einsum("ij,ij->j", V, V))  # complex-symmetric normalisation VᵀV = I
+        scale = np.abs(A).max()
+        ok = (np.all(np.isfinite(V)) and np.abs(V.T @ V - np.eye(len(mu))).max() < 1e-7
+              and np.abs((V * mu) @ V.T - A).max() < 1e-7 * scale)
+        modes = (mu, V, self.Se_bi @ V, self.W_bi @ V) if ok else None
+        self._cmodes = (key, modes)
+        return modes
 
     def recover(self, f_hz: float, q_b: np.ndarray, load: str | None = None) -> np.ndarray:
         """Full generalised coordinates q for boundary motion q_b at one frequency (Eq 4.9)."""
@@ -172,6 +207,40 @@ class ReducedModel:
         else:
             q_i = np.linalg.solve(A_ii, rhs)
         return np.concatenate([q_b, q_i])
+
+    def output_frf(self, f_hz, output: str) -> np.ndarray:
+        """y per unit interface force on the free component: (n_f, n_out, n_dofs) for frequencies in Hz.
+
+        For interface forces F (component axes) and no internal load the interface motion is
+        q_Σ = D(ω)⁻¹ F (Eq 5.1), the modal coordinates q_Λ = −A_ΛΛ⁻¹ A_ΛΣ q_Σ (Eq 4.9) and y = OΘ q.
+        Column j is the output for a unit force (moment) at interface DOF j: a transfer function of the
+        component alone, independent of what it is coupled to — what a receiver's NTF is.
+        """
+        if output not in self.outputs:
+            raise InputError(f"component {self.name!r}: no output {output!r} (it has {sorted(self.outputs) or 'none'})")
+        O = self.outputs[output]
+        f_hz = np.atleast_1d(np.asarray(f_hz, float))
+        D, _ = self.dynamic_stiffness(f_hz)
+        nb = self.n_dofs
+        out = np.empty((len(f_hz), O.shape[0], nb), complex)
+        for k, f in enumerate(f_hz):
+            try:
+                Xb = np.linalg.solve(D[k], np.eye(nb))
+            except np.linalg.LinAlgError:
+                raise ModelError(f"component {self.name!r}: D is singular at {f:g} Hz (a free component at 0 Hz "
+                                 "has no response to a force)") from None
+            _, A_bi, A_ii = self._blocks_at(2 * np.pi * f)
+            rhs = -A_bi.T @ Xb
+            modes = self._complex_modes()
+            if self.diagonal:
+                Xi = rhs / A_ii[:, None]
+            elif modes is not None:
+                mu, V = modes[:2]
+                Xi = V @ ((V.T @ rhs) / (mu - (2 * np.pi * f) ** 2)[:, None])
+            else:
+                Xi = np.linalg.solve(A_ii, rhs)
+            out[k] = O[:, :nb] @ Xb + O[:, nb:] @ Xi
+        return out
 
     # -- the full projected matrices and physical recovery ----------------------------------------
     @property
