@@ -288,3 +288,27 @@ def test_bad_cabin_model_requests_are_refused_before_any_build(tmp_path, capsys,
     assert main(["run", str(p), "--out", str(out), "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err and not out.exists()
+
+
+def test_blocked_forces_recover_the_cabin_spl_of_another_assembly(tmp_path, capsys):
+    """Component TPA end to end with the body's own cabin NTFs: the arm's blocked forces identified in situ
+    from 21 indicator DOFs — exactly without noise, with Tikhonov (λ by GCV) under 1 % noise — predict the
+    driver's-ear SPL (2–298 Hz band level) of the original assembly and of the one with bushing 2 turned 30°
+    within 1e-6 dB and 1.5 dB."""
+    import csv
+
+    from orchestrator.cli import main
+
+    a = cabin_system(tmp_path)
+    b = tmp_path / "turned.toml"
+    b.write_text(a.read_text().replace("angles_deg = [0.0, 90.0, 0.0]", "angles_deg = [0.0, 90.0, 30.0]"))
+    args = ["tpa", str(a), "--source", "arm", "--transfer", str(b),
+            "--indicators", "car.mount1,car.mount2,arm.eye1,arm.eye2.ux,arm.eye2.uy,arm.eye2.uz",
+            "--validate", "arm.eye2.rx,arm.eye2.ry,arm.eye2.rz", "--no-progress"]
+    for out, extra, limit in (("exact", ["--method", "none"], 1e-6),
+                              ("gcv", ["--noise", "0.01", "--method", "tikhonov", "--reg", "gcv"], 1.5)):
+        assert main(args + ["--out", str(tmp_path / out), *extra]) == 0
+        capsys.readouterr()
+        with open(tmp_path / out / "tpa_transfer.csv") as fh:
+            rows = [r for r in csv.DictReader(fh) if r["quantity"] == "driver_ear_spl_db"]
+        assert len(rows) >= 4 and max(abs(float(r["difference_db"])) for r in rows) < limit, rows
