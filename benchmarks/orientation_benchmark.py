@@ -2,6 +2,10 @@
 end, in-process components vs the same components through their FMUs (each in a worker process), for
 both FMU kinds (pythonfmu, native C).
 
+Also the 240 points' coupled solves in one process, with the untouched components condensed onto the
+turned bushing's DOFs (the study's path) against the full 24-DOF solve of every point: target ≥ 3×, the
+same results to round-off.
+
 Target: ≤ 60 s end to end once the FMUs are built; each FMU path ≤ 2 × in-process, orientation.csv
 identical to the in-process one for the pythonfmu kind (it runs the same kernels), and within the native
 kind's round-off for the native one (its C sums in another order than LAPACK: ~1e-12 on the bushings' D,
@@ -32,6 +36,27 @@ def timed(cmd) -> float:
     return time.perf_counter() - t, proc.stdout
 
 
+def condensed_vs_full() -> str:
+    """The 240 points of the study evaluated in this process, condensed and in full (best of 3 each)."""
+    import numpy as np
+
+    from orchestrator.model import build_system
+    from orchestrator.studies import orientation
+    from orchestrator.sweep import evaluate_points
+
+    model = build_system("suspension", progress=False)
+    pts, _ = orientation.points(model)
+    times, res = {}, {}
+    for condense in (True, False, True, False, True, False):
+        t = time.perf_counter()
+        res[condense] = evaluate_points(model, pts, condense=condense)
+        times[condense] = min(times.get(condense, np.inf), time.perf_counter() - t)
+    model.close()
+    rel = max(float(np.abs(res[True][k] - res[False][k]).max() / np.abs(res[False][k]).max()) for k in res[False])
+    return (f"  240 points in one process: condensed {times[True]:.2f} s, full {times[False]:.2f} s: "
+            f"full / condensed {times[False] / times[True]:.2f}; largest difference {rel:.1e} of the largest value")
+
+
 def main() -> None:
     argparse.ArgumentParser(description=__doc__).parse_args()
     uci = [sys.executable, "-m", "orchestrator.cli"]
@@ -50,6 +75,7 @@ def main() -> None:
             lines += [f"  {kind} FMUs: build (once) {t_build:5.1f} s; study {t_fmu:6.1f} s ({out_fmu.splitlines()[1]})",
                       f"    {kind} / in-process: {t_fmu / t_in:5.2f}; orientation.csv identical: {same} "
                       f"(largest difference {rel:.1e} of a column's largest value)"]
+    lines.append(condensed_vs_full())
     text = "\n".join(lines)
     print(text)
     res = Path(__file__).with_name("results")

@@ -109,7 +109,8 @@ def interface_transform(interfaces, R: np.ndarray) -> np.ndarray:
 
 def rotate(D: np.ndarray, T: np.ndarray, Tc: np.ndarray):
     """D′ = T_cᵀ D T_c, T′ = T_cᵀ T for all frequencies (T: (n_f, n, n_loads))."""
-    return np.einsum("ji,fjk,kl->fil", Tc, D, Tc, optimize=True), np.einsum("ji,fjl->fil", Tc, T)
+    Tt = np.ascontiguousarray(Tc.T)
+    return Tt @ D @ Tc, Tt @ T
 
 
 def _split(ref: str, where: str) -> tuple[str, str]:
@@ -142,6 +143,7 @@ class Coupling:
     def __init__(self, components: dict, connections, placements: dict | None = None, tol: float = 1e-6,
                  where: str = ""):
         self.components = components
+        self.connections, self.tol = list(connections), tol
         self.placements = {n: (placements or {}).get(n, Placement()) for n in components}
         self.where = f"{where}: " if where else ""
         self.maps = {name: -np.ones(c.n_dofs, int) for name, c in components.items()}
@@ -203,6 +205,33 @@ class Coupling:
         for name, c in components.items():
             Tc = interface_transform(c.interfaces, self.placements[name].R)
             self._T[name] = None if np.array_equal(Tc, np.eye(len(Tc))) else Tc
+
+    def moved(self, placements: dict) -> "Coupling":
+        """This coupling with the components in ``placements`` placed anew: their connections are checked
+        again (the global DOFs do not change), the rest is shared."""
+        import copy
+
+        if any(i.kind != "uci" for n in placements for i in self.components[n].interfaces):
+            return Coupling(self.components, self.connections, {**self.placements, **placements}, self.tol,
+                            self.where[:-2])
+        new = copy.copy(self)
+        new.placements = {**self.placements, **placements}
+        new._T = dict(self._T)
+        for name in placements:
+            pa = new.placements[name]
+            for A in self.components[name].interfaces:
+                other, oname = self.partner[(name, A.name)]
+                B = next(i for i in self.components[other].interfaces if i.name == oname)
+                pb = new.placements[other]
+                ga, gb = pa.position + pa.R @ A.ref_point, pb.position + pb.R @ B.ref_point
+                gap = float(np.linalg.norm(ga - gb))
+                if gap > self.tol * max(1.0, np.linalg.norm(ga), np.linalg.norm(gb)):
+                    raise InterfaceError(f"{self.where}connection {name}.{A.name} ↔ {other}.{oname}: reference points "
+                                         f"differ: they are {gap:.3g} m apart ({ga.round(6).tolist()} vs "
+                                         f"{gb.round(6).tolist()}); check the placements")
+            Tc = interface_transform(self.components[name].interfaces, pa.R)
+            new._T[name] = None if np.array_equal(Tc, np.eye(len(Tc))) else Tc
+        return new
 
     # -- global axes ----------------------------------------------------------------------------------
     def transform(self, name: str) -> np.ndarray | None:
@@ -322,6 +351,92 @@ class Coupling:
         return Response(self, f_hz, [load], U, kept)
 
 
+class Condensed:
+    """The fixed rest of a coupled system condensed, line by line, onto the global DOFs of the components
+    that change between variants (a Schur complement of Eq 5.2): each variant then costs a solve of
+    their size, with identical results.
+
+    With the global DOFs split into c (touched by a changing component) and o (the rest), and the fixed
+    components' assembly D_f, r_f (:meth:`Coupling.assemble`),
+
+        S = D_f,cc − D_f,co D_f,oo⁻¹ D_f,oc,     s = r_f,c − D_f,co D_f,oo⁻¹ r_f,o,
+
+    computed once; a variant whose changing components add D_v, r_v (on c only) is
+
+        (S + D_v) U_c = s + r_v,     U_o = D_f,oo⁻¹ r_f,o − (D_f,oo⁻¹ D_f,oc) U_c.
+
+    Examples
+    --------
+    Two springs in parallel, the second one varied:
+
+    >>> import numpy as np
+    >>> from components.reduction import from_matrices
+    >>> iface = [{"name": "p", "ref_point": [0.0, 0.0, 0.0]}]
+    >>> a = from_matrices("a", 1e6 * np.eye(6), 1e-3 * np.eye(6), iface, loads={"f": np.eye(6)[0]})
+    >>> b = from_matrices("b", 3e6 * np.eye(6), 1e-3 * np.eye(6), iface)
+    >>> cp = Coupling({"a": a, "b": b}, [("a.p", "b.p")])
+    >>> part = lambda c, load=None: cp.to_global(c, *(lambda D, T: (D, T[..., None]))(*cp.components[c].dynamic_stiffness([0.0], load)))
+    >>> cond = Condensed(cp, {"a": part("a", "f")}, ["b"])
+    >>> float(cond.solve({"b": part("b")})[0, 0, 0].real)  # f / (k_a + k_b), as the full solve
+    2.5e-07
+    """
+
+    def __init__(self, coupling: Coupling, fixed_parts: dict, changing):
+        self.coupling = coupling
+        self.changing = list(changing)
+        unknown = [n for n in self.changing if n not in coupling.components]
+        if unknown or not self.changing:
+            raise InputError(f"{coupling.where}condensation: changing components {unknown or '(none)'} unknown")
+        missing = set(coupling.components) - set(fixed_parts) - set(self.changing)
+        if missing:
+            raise InputError(f"{coupling.where}condensation: no D′, T′ for the fixed component(s) {sorted(missing)}")
+        cat = np.concatenate([coupling.maps[n] for n in self.changing])
+        c = cat[np.sort(np.unique(cat, return_index=True)[1])]  # in the changing components' own order
+        o = np.setdiff1d(np.arange(coupling.n), c)
+        self.c, self.o = c, o
+        pos = -np.ones(coupling.n, int)
+        pos[c] = np.arange(c.size)
+        self.local = {n: pos[coupling.maps[n]] for n in self.changing}
+        self._whole = len(self.changing) == 1 and np.array_equal(self.local[self.changing[0]], np.arange(c.size))
+        Dg, rg = coupling.assemble(fixed_parts)
+        self.n_f, self.n_loads = Dg.shape[0], rg.shape[-1]
+        Dcc, rc = Dg[:, c][:, :, c], rg[:, c]
+        if o.size:
+            Dco = Dg[:, c][:, :, o]
+            try:
+                Y = np.linalg.solve(Dg[:, o][:, :, o], np.concatenate([Dg[:, o][:, :, c], rg[:, o]], axis=2))
+            except np.linalg.LinAlgError:
+                raise ModelError(f"{coupling.where}condensation: the fixed components' D on the DOFs the changing "
+                                 "ones do not touch is singular at some line (a free fixed part): solve in full") from None
+            self.Y, self.X = Y[..., :c.size], Y[..., c.size:]
+            self.S, self.s = Dcc - Dco @ self.Y, rc - Dco @ self.X
+        else:
+            self.Y = self.X = None
+            self.S, self.s = Dcc, rc
+
+    def solve(self, changing_parts: dict) -> np.ndarray:
+        """U (n_f, n, n_loads) for the changing components' D′, T′ {name: (D′, T′)} in global axes."""
+        if self._whole:  # one component that owns every condensed DOF, in its own order
+            D, T = changing_parts[self.changing[0]]
+            A, b = self.S + D, self.s - T
+        else:
+            A, b = self.S.copy(), self.s.copy()
+            for name in self.changing:
+                D, T = changing_parts[name]
+                m = self.local[name]
+                A[:, m[:, None], m[None, :]] += D
+                b[:, m] -= T
+        try:
+            Uc = np.linalg.solve(A, b)
+        except np.linalg.LinAlgError:
+            raise ModelError(f"{self.coupling.where}the global dynamic stiffness is singular at some line") from None
+        U = np.empty((self.n_f, self.coupling.n, self.n_loads), complex)
+        U[:, self.c] = Uc
+        if self.o.size:
+            U[:, self.o] = self.X - self.Y @ Uc
+        return U
+
+
 @dataclass
 class Response:
     """The coupled response: global interface motion U (n_f, n, n_loads) for the load cases ``loads``,
@@ -346,7 +461,7 @@ class Response:
         """F = D′U + T′ (n_f, nb, n_loads): the force/moment the surroundings apply to component
         ``name`` at its interfaces, global axes (Eq 5.1)."""
         D, T = self._parts(name)
-        return np.einsum("fij,fjl->fil", D, self.motion(name)) + T
+        return D @ self.motion(name) + T
 
     def power_into(self, name: str) -> np.ndarray:
         """Per-DOF power (n_f, nb, n_loads) into component ``name``: ½ Re(F · (iωU)*) (Eq 5.3)."""

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from components.coupling import PLACEMENT_PARAMS, Coupling, Response
-from components.errors import InputError
+from components.coupling import PLACEMENT_PARAMS, Condensed, Coupling, Response
+from components.errors import InputError, ModelError
 
 from .system import SystemSpec, load_system
 
@@ -275,11 +275,43 @@ class System:
         B[:, dofs, np.arange(len(dofs))] = 1.0
         return _solve(coupling, Dg, B, self.f_hz)
 
-    def evaluate(self, check: bool = True) -> SystemResult:
-        coupling = self.coupling = self._coupling()  # placements may have moved
-        parts = self.parts(coupling)
-        U = coupling.solve(parts, self.f_hz, check=check)
+    def evaluate(self, check: bool = True, condensed: Condensed | None = None) -> SystemResult:
+        """Solve the system as it is placed and tuned now. ``condensed`` (:meth:`condense`): the fixed rest
+        condensed beforehand, so only its changing components are assembled and solved (identical results)."""
+        if condensed is None:
+            coupling = self.coupling = self._coupling()  # placements may have moved
+            parts = self.parts(coupling)
+            U = coupling.solve(parts, self.f_hz, check=check)
+        else:  # only the changing components moved: their connections are checked again
+            coupling = self.coupling = condensed.coupling.moved({n: self.placements[n] for n in condensed.changing})
+            parts = self.parts(coupling)
+            if not self.is_current(condensed):
+                stale = sorted(n for n, (D, T, a) in condensed.fixed_state.items() if not (
+                    self._local[n][0] is D and self._local[n][1] is T and _where(self.placements[n]) == a))
+                raise ModelError(f"{self.spec.path}: the condensation is stale: fixed component(s) {stale} changed "
+                                 "since it was made")
+            if check:
+                coupling.check_regular(coupling.assemble(parts)[0], self.f_hz)
+            U = condensed.solve({n: parts[n] for n in condensed.changing})
         return self._result(coupling, Response(coupling, self.f_hz, [ld.name for ld in self.spec.loads], U, parts))
+
+    def is_current(self, condensed: Condensed) -> bool:
+        """Whether ``condensed`` was made from the fixed components' present data (the same D, T arrays)
+        and rotations."""
+        return all(self._local[n][0] is D and self._local[n][1] is T and _where(self.placements[n]) == a
+                   for n, (D, T, a) in condensed.fixed_state.items())
+
+    def condense(self, changing) -> Condensed:
+        """The system without ``changing`` condensed onto their global DOFs, at the current placements and
+        parameters of the others (:class:`components.coupling.Condensed`): for many variants of a few
+        components (a sweep of one bushing's angle)."""
+        coupling = self._coupling()
+        parts = self.parts(coupling)
+        fixed = {n: p for n, p in parts.items() if n not in changing}
+        cond = Condensed(coupling, fixed, changing)
+        cond.fixed_parts = fixed
+        cond.fixed_state = {n: (*self._local[n], _where(self.placements[n])) for n in fixed}
+        return cond
 
     # -- blocked forces (component-based TPA) -------------------------------------------------------
     def _component(self, name: str, what: str):
@@ -357,6 +389,10 @@ class System:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def _where(placement) -> tuple:
+    return (*np.asarray(placement.position, float).tolist(), *np.asarray(placement.angles_deg, float).tolist())
 
 
 def _solve(coupling: Coupling, Dg, B, f_hz) -> np.ndarray:

@@ -47,23 +47,35 @@ def grid(varies) -> list[dict]:
     return [dict(zip(keys, vals)) for vals in zip(*[m.ravel() for m in mesh])]
 
 
-def evaluate_points(model, points: list[dict]) -> dict:
+def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
     """Power into the receiver for each point (the system's placements/parameters are set per point) and,
     when the receiver has noise transfer functions, the target pressures (``target_pressure``,
-    (n_points, n_f, n_targets, n_loads) complex Pa)."""
+    (n_points, n_f, n_targets, n_loads) complex Pa).
+
+    ``condense``: the components a point leaves alone are condensed, once per set of changed components,
+    onto the changed ones' DOFs (:meth:`orchestrator.model.System.condense`); the results equal the full
+    solve's to round-off."""
     base = dict(model.placements)
     tuned = {c for pt in points for (c, p) in pt if p not in PLACEMENT_PARAMS}
     before = {c: model.components[c].tunable_parameters() for c in tuned if c in model.components}
     tot, path, dof, pressure = [], [], [], []
+    condensed = {}  # the rest of the system condensed onto the DOFs of the components a point changes
     try:
         for pt in points:
             model.placements = dict(base)
             by_component = {}
             for (comp, param), v in pt.items():
                 by_component.setdefault(comp, {})[param] = float(v)
+            changing = tuple(sorted(by_component))
+            for comp, values in before.items():  # a point is the base system with the point's parameters
+                if comp not in changing and model.components[comp].tunable_parameters() != values:
+                    model.set_parameters(comp, values)
+            if condense and changing and len(changing) < len(model.components):
+                if changing not in condensed or not model.is_current(condensed[changing]):
+                    condensed[changing] = model.condense(changing)
             for comp, values in by_component.items():
                 model.set_parameters(comp, values)
-            res = model.evaluate(check=False)
+            res = model.evaluate(check=False, condensed=condensed.get(changing))
             tot.append(res.power_total), path.append(res.power_path), dof.append(res.power_dof)
             if res.ntf is not None:
                 pressure.append(res.target_pressure()[0])

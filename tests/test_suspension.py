@@ -179,6 +179,36 @@ def test_orientation_changes_power_by_large_factors(model):
     assert all(r["median_ratio_above_200hz"] > 1.2 for r in rows)
 
 
+def test_condensed_re_evaluation_equals_the_full_solve(model):
+    """Points that turn one bushing, both bushings, or change the body's loss factor — mixed in one list —
+    give the full solve's power and target pressure to 1e-10 when the untouched components are condensed
+    onto the changed ones' DOFs; a condensation whose fixed components changed is refused as stale."""
+    from components.errors import ModelError
+    from components.tpa import NoiseTransferFunctions
+    from orchestrator.sweep import evaluate_points
+
+    f = model.f_hz
+    rng = np.random.default_rng(8)
+    H = 1e-2 * (rng.normal(size=(len(f), 1, 12)) + 1j * rng.normal(size=(len(f), 1, 12)))
+    pts = [{("bushing2", "angle_z"): 40.0}, {("car", "loss_scale"): 0.5}, {("bushing2", "angle_z"): 70.0},
+           {("bushing1", "angle_x"): 25.0, ("bushing2", "angle_y"): 100.0}, {("bushing2", "angle_z"): 40.0},
+           {("bushing1", "angle_x"): 10.0, ("car", "loss_scale"): 2.0}]
+    try:
+        model.ntf = NoiseTransferFunctions(f, ["driver_ear"], ["mount1", "mount2"], H)
+        fast, full = evaluate_points(model, pts), evaluate_points(model, pts, condense=False)
+        for k in full:
+            assert _rel(fast[k], full[k]) < 1e-10, k
+        assert _rel(fast["power_total"][0], fast["power_total"][4]) == 0  # the body's loss reset between
+        cond = model.condense(["bushing2"])
+        model.set_parameters("car", {"loss_scale": 0.7})
+        with pytest.raises(ModelError, match="stale: fixed component.*car"):
+            model.evaluate(check=False, condensed=cond)
+    finally:
+        model.ntf = None
+        model.set_parameters("car", {"loss_scale": 1.0})
+    assert model.components["car"].tunable_parameters() == {"loss_scale": 1.0}
+
+
 def test_orientation_pattern_of_the_default_parts(model):
     """With parts of realistic mass and stiffness the arm's in-plane mounted resonances sit at ~70, ~240 and
     ~445 Hz, and for the x force the orientation of bushing 1 matters most above 200 Hz — the thesis's finding
