@@ -38,8 +38,11 @@ def main() -> None:
         text = Path(resolve("suspension")).read_text()
         (tmp / "with_target.toml").write_text(text.replace('model = "car_body"', f'model = "car_body"\nntf = "{tmp / "ntf.h5"}"', 1))
         timed(uci + ["run", "suspension", "--out", str(tmp / "warm"), "--no-progress"])  # fill the cache
-        t_run, _ = timed(uci + ["run", "suspension", "--out", str(tmp / "r0"), "--no-progress"])
-        t_run_t, _ = timed(uci + ["run", str(tmp / "with_target.toml"), "--out", str(tmp / "r1"), "--no-progress"])
+        # a run takes a few seconds and varies by ±0.3 s from run to run here: the best of three of each
+        t_run = min(timed(uci + ["run", "suspension", "--out", str(tmp / f"r0_{k}"), "--no-progress"])[0]
+                    for k in range(3))
+        t_run_t = min(timed(uci + ["run", str(tmp / "with_target.toml"), "--out", str(tmp / f"r1_{k}"),
+                                   "--no-progress"])[0] for k in range(3))
         t_or, _ = timed(uci + ["orientation-study", "--out", str(tmp / "o0"), "--no-progress"])
         t_or_t, _ = timed(uci + ["orientation-study", "--system", str(tmp / "with_target.toml"), "--out",
                                  str(tmp / "o1"), "--no-progress"])

@@ -109,8 +109,13 @@ def _figure(out, target, t, f, p, c, L, loads, paths, rows) -> None:
         step = f[1] - f[0] if len(f) > 1 else 1.0
         edges = np.concatenate([[f[0] - 0.5 * (mid[0] - f[0] if len(f) > 1 else step)], mid,
                                 [f[-1] + 0.5 * (f[-1] - mid[-1] if len(f) > 1 else step)]])
-        im = ax.pcolormesh(edges, np.arange(level.shape[0] + 1) - 0.5, level, shading="flat", cmap="viridis",
-                           vmin=level.max() - 60, vmax=level.max())
+        if len(f) > 2 and np.allclose(np.diff(f), step):  # uniform lines: one image (3× faster to draw)
+            im = ax.imshow(level, aspect="auto", origin="lower", interpolation="nearest", cmap="viridis",
+                           extent=(edges[0], edges[-1], -0.5, level.shape[0] - 0.5), vmin=level.max() - 60,
+                           vmax=level.max())
+        else:
+            im = ax.pcolormesh(edges, np.arange(level.shape[0] + 1) - 0.5, level, shading="flat", cmap="viridis",
+                               vmin=level.max() - 60, vmax=level.max())
         ax.set_yticks(range(level.shape[0]), [f"{paths[j // 6]}.{DOF_NAMES[j % 6]}" for j in range(level.shape[0])],
                       fontsize=7)
         ax.set_xlabel("frequency [Hz]")
@@ -127,6 +132,8 @@ def _figure(out, target, t, f, p, c, L, loads, paths, rows) -> None:
         ax.set_ylabel("share of the band's energy (projected)")
         ax.set_title(f"per DOF, {lo:g}–{hi:g} Hz (shares sum to 1; negative: cancels)")
         ax.legend(fontsize=8)
-    fig.tight_layout()
+    # fixed margins (1.1 in left for the map's path.DOF labels): tight_layout would draw the figure twice
+    fig.subplots_adjust(left=1.1 / (6.5 * n_l), right=1 - 0.2 / (6.5 * n_l), bottom=0.05, top=0.97, hspace=0.3,
+                        wspace=0.45)
     save_figure(fig, f"{out}/tpa_{target}.png")
     plt.close(fig)
