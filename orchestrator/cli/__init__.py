@@ -19,11 +19,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import brake, build, bushing, cms, export_ssp, main_job, orientation, rims, run, sweep, tpa, uncertainty
+    from . import (brake, build, bushing, cms, export_ssp, main_job, optimise, orientation, rims, run, sweep, tpa,
+                   uncertainty)
 
     p = _Parser(prog="uci", description="Substructuring with undeformed coupling interfaces")
     sub = p.add_subparsers(dest="command", required=True)
-    for command in (cms, build, main_job, export_ssp, bushing, brake, rims, run, orientation, sweep, tpa, uncertainty):
+    for command in (cms, build, main_job, export_ssp, bushing, brake, rims, run, orientation, sweep, tpa, uncertainty,
+                    optimise):
         command.add_parser(sub)
     return p
 
