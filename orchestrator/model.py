@@ -407,10 +407,12 @@ def _solve(coupling: Coupling, Dg, B, f_hz) -> np.ndarray:
                          f"{np.min(f_hz):g}–{np.max(f_hz):g} Hz") from None
 
 
-def build_system(system: str, progress: bool = True, fmu_dir: str | None = None, strict: bool = False) -> System:
+def build_system(system: str, progress: bool = True, fmu_dir: str | None = None, strict: bool = False,
+                 targets=None) -> System:
     """Load a system file (or a shipped system's name) and make its components (built-in kinds, FMUs,
     files); ``fmu_dir``: run the built-in components through their FMUs (``uci build --system``);
-    ``strict``: non-reciprocal or active component data is an error (as ``strict = true`` in the file)."""
+    ``strict``: non-reciprocal or active component data is an error (as ``strict = true`` in the file);
+    ``targets``: evaluate only these of the receiver's targets (as ``targets = [...]`` in the file)."""
     import os
 
     from tqdm import tqdm
@@ -419,6 +421,22 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
 
     spec = load_system(system)
     spec.strict = bool(spec.strict or strict)
+    if targets:
+        from .system import check_name
+
+        rec = spec.components[spec.receiver]
+        for t in targets:
+            check_name(t, "target", "--targets")
+        if len(set(targets)) != len(targets):
+            raise InputError(f"--targets {','.join(targets)}: a target named twice")
+        if rec.ntf is None:
+            raise InputError(f"--targets: the receiver {spec.receiver!r} of {spec.path} has no noise transfer "
+                             "functions (ntf = \"FILE\" or \"model\" in its component table)")
+        try:
+            rec.ntf = rec.ntf.select(list(targets))
+        except InputError as exc:
+            raise InputError(f"--targets: {exc}") from None
+        spec.targets = list(targets)
     from .registry import model_ntf
     from .system import ModelNTF
 

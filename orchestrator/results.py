@@ -113,12 +113,12 @@ def negative_power(res) -> list[str]:
 
 @all_or_nothing
 def run_system(system: str, out: str, fmu_dir: str | None = None, progress: bool = True,
-               strict: bool = False) -> list[str]:
+               strict: bool = False, targets=None) -> list[str]:
     """``uci run``: evaluate a system (file or shipped name) and write its result files; returns the
-    report lines."""
+    report lines. ``targets``: a subset of the receiver's targets."""
     from .model import build_system
 
-    model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict)
+    model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict, targets=targets)
     try:
         prepare_output_folder(out)
         res = model.evaluate()

@@ -312,3 +312,18 @@ def test_blocked_forces_recover_the_cabin_spl_of_another_assembly(tmp_path, caps
         with open(tmp_path / out / "tpa_transfer.csv") as fh:
             rows = [r for r in csv.DictReader(fh) if r["quantity"] == "driver_ear_spl_db"]
         assert len(rows) >= 4 and max(abs(float(r["difference_db"])) for r in rows) < limit, rows
+
+
+def test_uci_run_targets_selects_the_receivers_targets(tmp_path, capsys):
+    from orchestrator.cli import main
+
+    p = cabin_system(tmp_path, **{'targets = ["driver_ear"]\n': ""})
+    out = tmp_path / "out"
+    assert main(["run", str(p), "--out", str(out), "--targets", "rear_ear", "--no-progress"]) == 0
+    header = (out / "spl.csv").read_text().splitlines()[0]
+    assert "rear_ear.x.spl_db" in header and "driver_ear" not in header and (out / "tpa_rear_ear.png").is_file()
+    for bad, message in (("passenger", "not in the receiver's acoustic model"), ("rear_ear,rear_ear", "named twice"),
+                         ("../x", "target")):
+        assert main(["run", str(p), "--out", str(tmp_path / "bad"), "--targets", bad, "--no-progress"]) == 2
+        err = capsys.readouterr().err
+        assert message in err and "Traceback" not in err and not (tmp_path / "bad").exists(), err
