@@ -58,11 +58,21 @@ def main() -> None:
         t_mc = time.perf_counter() - t
         if proc.returncode:
             sys.exit(proc.stderr)
+        subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--system", "suspension", "--out",
+                        f"{tmp}/fmus", "--no-progress"], capture_output=True, check=True)
+        t = time.perf_counter()
+        fmu = subprocess.run(cmd + ["--fmus", f"{tmp}/fmus", "--out", f"{tmp}/mc_fmu"], capture_output=True, text=True)
+        t_fmu = time.perf_counter() - t
+        if fmu.returncode:
+            sys.exit(fmu.stderr)
+        same = Path(f"{tmp}/mc/uncertainty.csv").read_bytes() == Path(f"{tmp}/mc_fmu/uncertainty.csv").read_bytes()
     per_rubber = rubber_seconds_per_sample()
     rubber = n * 2 * per_rubber / 2  # G′ and η of a bushing change together: two recomputations a sample, 2 cores
     lines = [f"Monte Carlo, {n} samples x 500 lines x 2 loads on the shipped suspension (2 cores):",
              f"  four angles sampled, end to end:        {t_mc:7.1f} s  (target {TARGET_S:.0f} s: "
              f"{t_mc / TARGET_S:.2f} of it)",
+             f"  the same through the parts' FMUs (pythonfmu): {t_fmu:7.1f} s  (FMU / in-process {t_fmu / t_mc:.2f}, "
+             f"target ≤ 2; uncertainty.csv identical: {same})",
              f"  a bushing's D(f) after a rubber change:   {per_rubber * 1e3:7.1f} ms (reduced bushing, 500 lines)",
              f"  + G' and eta of both bushings, estimated: {t_mc + rubber:7.1f} s  ({(t_mc + rubber) / TARGET_S:.1f} x "
              "the target: the rubber needs a faster parametric form)",
