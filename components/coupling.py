@@ -171,11 +171,7 @@ class Coupling:
                 raise InterfaceError(f"{self.where}{label}: cannot join a {A.kind} interface to a {B.kind} one")
             pa, pb = self.placements[ca], self.placements[cb]
             if A.kind == "uci":
-                ga, gb = pa.position + pa.R @ A.ref_point, pb.position + pb.R @ B.ref_point
-                gap = float(np.linalg.norm(ga - gb))
-                if gap > tol * max(1.0, np.linalg.norm(ga), np.linalg.norm(gb)):
-                    raise InterfaceError(f"{self.where}{label}: reference points differ: they are {gap:.3g} m apart "
-                                         f"({ga.round(6).tolist()} vs {gb.round(6).tolist()}); check the placements")
+                self._check_points(label, pa, A, pb, B)
                 g = np.arange(n, n + 6)
                 self.maps[ca][A.slice] = g
                 self.maps[cb][B.slice] = g
@@ -202,9 +198,20 @@ class Coupling:
                     raise InputError(f"{self.where}interface {name}.{i.name} is not connected to anything")
         self.n = n
         self._T = {}
-        for name, c in components.items():
-            Tc = interface_transform(c.interfaces, self.placements[name].R)
-            self._T[name] = None if np.array_equal(Tc, np.eye(len(Tc))) else Tc
+        for name in components:
+            self._T[name] = self._transform_of(name)
+
+    def _check_points(self, label: str, pa: Placement, A, pb: Placement, B) -> None:
+        """Two joined UCIs must have the same global reference point."""
+        ga, gb = pa.position + pa.R @ A.ref_point, pb.position + pb.R @ B.ref_point
+        gap = float(np.linalg.norm(ga - gb))
+        if gap > self.tol * max(1.0, np.linalg.norm(ga), np.linalg.norm(gb)):
+            raise InterfaceError(f"{self.where}{label}: reference points differ: they are {gap:.3g} m apart "
+                                 f"({ga.round(6).tolist()} vs {gb.round(6).tolist()}); check the placements")
+
+    def _transform_of(self, name: str) -> np.ndarray | None:
+        Tc = interface_transform(self.components[name].interfaces, self.placements[name].R)
+        return None if np.array_equal(Tc, np.eye(len(Tc))) else Tc
 
     def moved(self, placements: dict) -> "Coupling":
         """This coupling with the components in ``placements`` placed anew: their connections are checked
@@ -218,19 +225,12 @@ class Coupling:
         new.placements = {**self.placements, **placements}
         new._T = dict(self._T)
         for name in placements:
-            pa = new.placements[name]
             for A in self.components[name].interfaces:
                 other, oname = self.partner[(name, A.name)]
                 B = next(i for i in self.components[other].interfaces if i.name == oname)
-                pb = new.placements[other]
-                ga, gb = pa.position + pa.R @ A.ref_point, pb.position + pb.R @ B.ref_point
-                gap = float(np.linalg.norm(ga - gb))
-                if gap > self.tol * max(1.0, np.linalg.norm(ga), np.linalg.norm(gb)):
-                    raise InterfaceError(f"{self.where}connection {name}.{A.name} ↔ {other}.{oname}: reference points "
-                                         f"differ: they are {gap:.3g} m apart ({ga.round(6).tolist()} vs "
-                                         f"{gb.round(6).tolist()}); check the placements")
-            Tc = interface_transform(self.components[name].interfaces, pa.R)
-            new._T[name] = None if np.array_equal(Tc, np.eye(len(Tc))) else Tc
+                new._check_points(f"connection {name}.{A.name} ↔ {other}.{oname}", new.placements[name], A,
+                                  new.placements[other], B)
+            new._T[name] = new._transform_of(name)
         return new
 
     # -- global axes ----------------------------------------------------------------------------------

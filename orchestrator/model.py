@@ -75,7 +75,6 @@ class SystemResult:
         """(p, c): the pressure phasors p (n_f, n_targets, n_loads) [Pa] at the receiver's NTF targets and
         the contribution of every receiver interface DOF c (n_f, n_targets, 6 n_paths, n_loads), p = Σ c
         (:func:`components.tpa.contributions`)."""
-        from components.errors import InputError
         from components.tpa import contributions
 
         if self.ntf is None:
@@ -285,9 +284,8 @@ class System:
         else:  # only the changing components moved: their connections are checked again
             coupling = self.coupling = condensed.coupling.moved({n: self.placements[n] for n in condensed.changing})
             parts = self.parts(coupling)
-            if not self.is_current(condensed):
-                stale = sorted(n for n, (D, T, a) in condensed.fixed_state.items() if not (
-                    self._local[n][0] is D and self._local[n][1] is T and _where(self.placements[n]) == a))
+            stale = self._stale(condensed)
+            if stale:
                 raise ModelError(f"{self.spec.path}: the condensation is stale: fixed component(s) {stale} changed "
                                  "since it was made")
             if check:
@@ -297,9 +295,12 @@ class System:
 
     def is_current(self, condensed: Condensed) -> bool:
         """Whether ``condensed`` was made from the fixed components' present data (the same D, T arrays)
-        and rotations."""
-        return all(self._local[n][0] is D and self._local[n][1] is T and _where(self.placements[n]) == a
-                   for n, (D, T, a) in condensed.fixed_state.items())
+        and placements."""
+        return not self._stale(condensed)
+
+    def _stale(self, condensed: Condensed) -> list[str]:
+        return sorted(n for n, (D, T, a) in condensed.fixed_state.items()
+                      if not (self._local[n][0] is D and self._local[n][1] is T and _where(self.placements[n]) == a))
 
     def condense(self, changing) -> Condensed:
         """The system without ``changing`` condensed onto their global DOFs, at the current placements and
@@ -309,7 +310,6 @@ class System:
         parts = self.parts(coupling)
         fixed = {n: p for n, p in parts.items() if n not in changing}
         cond = Condensed(coupling, fixed, changing)
-        cond.fixed_parts = fixed
         cond.fixed_state = {n: (*self._local[n], _where(self.placements[n])) for n in fixed}
         return cond
 
@@ -397,8 +397,6 @@ def _where(placement) -> tuple:
 
 def _solve(coupling: Coupling, Dg, B, f_hz) -> np.ndarray:
     """D⁻¹ B for unit loads, with the coupling's one singularity rule and message."""
-    from components.errors import ModelError
-
     coupling.check_regular(Dg, f_hz)
     try:
         return np.linalg.solve(Dg, B)
@@ -422,20 +420,9 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
     spec = load_system(system)
     spec.strict = bool(spec.strict or strict)
     if targets:
-        from .system import check_name
+        from .system import select_targets
 
-        rec = spec.components[spec.receiver]
-        for t in targets:
-            check_name(t, "target", "--targets")
-        if len(set(targets)) != len(targets):
-            raise InputError(f"--targets {','.join(targets)}: a target named twice")
-        if rec.ntf is None:
-            raise InputError(f"--targets: the receiver {spec.receiver!r} of {spec.path} has no noise transfer "
-                             "functions (ntf = \"FILE\" or \"model\" in its component table)")
-        try:
-            rec.ntf = rec.ntf.select(list(targets))
-        except InputError as exc:
-            raise InputError(f"--targets: {exc}") from None
+        select_targets(spec.components, spec.receiver, list(targets), f"{spec.path}: --targets")
         spec.targets = list(targets)
     from .registry import model_ntf
     from .system import ModelNTF

@@ -47,6 +47,28 @@ def grid(varies) -> list[dict]:
     return [dict(zip(keys, vals)) for vals in zip(*[m.ravel() for m in mesh])]
 
 
+def check_values(model, checks) -> None:
+    """Set each parameter of ``checks`` [(component, parameter, values, what)] to each of its values, so that
+    an unknown name or a value the component refuses stops a study before any work, then leave the model's
+    placements and tunable parameters as they were. ``what`` (or None) prefixes a refused value's message."""
+    placements = dict(model.placements)
+    before = {c: model.components[c].tunable_parameters() for c, _, _, _ in checks if c in model.components}
+    try:
+        for comp, param, values, what in checks:
+            for v in values:
+                try:
+                    model.set_parameter(comp, param, float(v))
+                except InputError as exc:
+                    if what is None:
+                        raise
+                    raise InputError(f"{what} {float(v):.6g} is refused: {exc}") from None
+    finally:
+        model.placements = placements
+        for comp, tun in before.items():
+            if model.components[comp].tunable_parameters() != tun:
+                model.set_parameters(comp, tun)
+
+
 def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
     """Power into the receiver for each point (the system's placements/parameters are set per point) and,
     when the receiver has noise transfer functions, the target pressures (``target_pressure``,
@@ -307,9 +329,7 @@ def run_sweep(system: str, vary: list[str], out: str, fmu_dir: str | None = None
     varies = [parse_vary(v) for v in vary]
     model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict)
     try:
-        for comp, param, values in varies:  # validate names and values before any work
-            model.set_parameter(comp, param, float(values[0]))
-        model.placements = {n: c.placement for n, c in model.spec.components.items()}
+        check_values(model, [(c, p, (v[0], v[-1]), None) for c, p, v in varies])  # before any work
         points = grid(varies)
         prepare_output_folder(out)
         res = run_points(model, points, out, scheduler=scheduler, chunk_size=chunk_size, workers=workers,

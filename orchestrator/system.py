@@ -334,17 +334,26 @@ def load_system(system: str) -> SystemSpec:
     if targets is not None:
         if not (isinstance(targets, list) and targets):
             raise InputError(f"{where}: targets = {targets!r}: expected a non-empty array of target names")
-        for t in targets:
-            check_name(t, "target", where)
-        if comps[receiver].ntf is None:
-            raise InputError(f"{where}: targets need the receiver's noise transfer functions (ntf = \"FILE\" in "
-                             f"[components.{receiver}])")
-        try:
-            comps[receiver].ntf = comps[receiver].ntf.select(targets)
-        except InputError as exc:
-            raise InputError(f"{where}: {exc}") from None
+        select_targets(comps, receiver, targets, where)
     return SystemSpec(str(raw.get("name", os.path.basename(path)[:-5])), path, freqs, comps, conns, loads, receiver,
                       strict, targets)
+
+
+def select_targets(comps: dict, receiver: str, targets: list, where: str) -> None:
+    """Restrict the receiver's NTFs to ``targets`` (the system file's ``targets``, ``uci run --targets``):
+    valid names, none twice, each one the receiver's."""
+    for t in targets:
+        check_name(t, "target", where)
+    twice = sorted({t for t in targets if targets.count(t) > 1})
+    if twice:
+        raise InputError(f"{where}: targets {twice} named twice")
+    if comps[receiver].ntf is None:
+        raise InputError(f"{where}: targets need the receiver's noise transfer functions (ntf = \"FILE\" or "
+                         f"\"model\" in [components.{receiver}])")
+    try:
+        comps[receiver].ntf = comps[receiver].ntf.select(targets)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
 
 
 def _from_ssp(path) -> SystemSpec:

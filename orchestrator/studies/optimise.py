@@ -29,7 +29,7 @@ import numpy as np
 from components.errors import InputError
 
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
-from ..sweep import evaluate_points, parameter_column
+from ..sweep import check_values, evaluate_points, parameter_column
 
 ANGLES = ("angle_x", "angle_y", "angle_z")
 
@@ -142,22 +142,16 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
     model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict)
     try:
         obj_spec = parse_objective(objective, model)
-        before = {c: model.components[c].tunable_parameters() for c, _ in keys if c in model.components}
+        check_values(model, [(c, p, (lo, hi), None) for c, p, lo, hi in specs])  # before any search
         nominal_x = []
-        for comp, param, lo, hi in specs:  # names and both ends checked before any search
-            for v in (lo, hi):
-                model.set_parameter(comp, param, v)
-            pl = model.spec.components[comp].placement if comp in model.spec.components else None
+        for comp, param, _, _ in specs:
+            pl = model.placements[comp]
             if param in ("x", "y", "z"):
                 nominal_x.append(float(pl.position["xyz".index(param)]))
             elif param in ANGLES:
                 nominal_x.append(float(pl.angles_deg["xyz".index(param[-1])]))
             else:
-                nominal_x.append(float(before[comp][param]))
-        model.placements = {n: c.placement for n, c in model.spec.components.items()}
-        for comp, tun in before.items():
-            if model.components[comp].tunable_parameters() != tun:
-                model.set_parameters(comp, tun)
+                nominal_x.append(float(model.components[comp].tunable_parameters()[param]))
         rob = None
         if robust is not None:
             from scipy.stats import qmc

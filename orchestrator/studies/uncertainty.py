@@ -44,7 +44,7 @@ import numpy as np
 from components.errors import InputError
 
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
-from ..sweep import parameter_column, run_points
+from ..sweep import check_values, parameter_column, run_points
 from ..targets import bands as default_bands
 
 DISTRIBUTIONS = {"uniform": 2, "normal": 2, "triangular": 3, "lognormal": 2}
@@ -155,18 +155,8 @@ def run_study(system: str, samples: list[str], n: int, out: str, method: str = "
     try:
         f = model.f_hz
         bands = default_bands(f) if not band_specs else [_band(s, f) for s in band_specs]
-        before = {c: model.components[c].tunable_parameters() for c, _ in keys if c in model.components}
-        for (comp, param, _, text), col in zip(specs, values.T):  # names and sampled range checked before any work
-            for v in (col.min(), col.max()):
-                try:
-                    model.set_parameter(comp, param, float(v))
-                except InputError as exc:
-                    raise InputError(f"--sample {comp}.{param}={text}: the sampled value {v:.6g} is refused: "
-                                     f"{exc}") from None
-        model.placements = {nm: c.placement for nm, c in model.spec.components.items()}
-        for comp, tun in before.items():
-            if model.components[comp].tunable_parameters() != tun:
-                model.set_parameters(comp, tun)
+        check_values(model, [(comp, param, (col.min(), col.max()), f"--sample {comp}.{param}={text}: the sampled value")
+                             for (comp, param, _, text), col in zip(specs, values.T)])  # before any work
         points = [dict(zip(keys, row)) for row in values.tolist()]
         prepare_output_folder(out)
         res = run_points(model, points, out, scheduler=scheduler, chunk_size=chunk_size, workers=workers,
