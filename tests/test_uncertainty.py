@@ -5,28 +5,16 @@ import numpy as np
 import pytest
 
 from components.errors import InputError
-from components.formats import save_component
-from components.reduction import from_matrices
 from orchestrator.studies.uncertainty import draw, parse_sample
+from spring_systems import K_A, driven_spring
 
-K_A, K_B, ETA = 1e15, 1e6, 0.05  # a near-rigid loaded spring drives the receiver b with a fixed motion
+K_B, ETA = 1e6, 0.05
 
 
 def linear_system(tmp_path):
-    """Two grounded springs in parallel, a unit force on the near-rigid one (a), receiver b. The motion
-    U = F/(D_a + D_b) is independent of b to 1e-9, so P_b = ½ ω η s K_b |U|² is linear in b's loss_scale s;
-    b's stiffness is isotropic, so turning it changes nothing."""
-    iface = [{"name": "p", "ref_point": [0.0, 0.0, 0.0]}]
-    a = from_matrices("a", K_A * np.eye(6), 1e-6 * np.eye(6), iface, eta=0.01, loads={"f": np.eye(6)[0]})
-    b = from_matrices("b", K_B * np.eye(6), 1e-6 * np.eye(6), iface, eta=ETA)
-    save_component(a, tmp_path / "a.npz")
-    save_component(b, tmp_path / "b.npz")
-    p = tmp_path / "linear.toml"
-    p.write_text('name = "linear"\nreceiver = "b"\nconnections = [["a.p", "b.p"]]\n'
-                 "[frequencies]\nstart = 10.0\nstop = 100.0\nstep = 30.0\n"
-                 '[components.a]\nfile = "a.npz"\n[components.b]\nfile = "b.npz"\n'
-                 '[[loads]]\nname = "f"\ncomponent = "a"\ncase = "f"\n')
-    return p
+    """The receiver b isotropic (K_B), so P_b = ½ ω η s K_B |U|² is linear in b's loss_scale s and turning
+    b changes nothing."""
+    return driven_spring(tmp_path, [K_B] * 6, ETA, name="linear")
 
 
 def test_monte_carlo_of_a_linear_case_matches_the_analytic_statistics(tmp_path, capsys):
@@ -102,6 +90,9 @@ def test_bad_studies_are_refused_before_any_work(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_:  # a usage error
         main(base + ["--sample", "b.angle_z=uniform(0,1)", "--samples", "0", "--out", str(tmp_path / "o")])
     assert exit_.value.code == 2 and "whole number ≥ 1" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_:  # numpy's generators take no negative seed
+        main(base + ["--sample", "b.angle_z=uniform(0,1)", "--seed", "-1", "--out", str(tmp_path / "o")])
+    assert exit_.value.code == 2 and "whole number ≥ 0" in capsys.readouterr().err
 
 
 def test_uncertainty_on_a_dask_cluster_equals_local_processes_and_resumes(tmp_path, capsys):

@@ -17,7 +17,7 @@ def add_parser(sub) -> None:
                    help="Latin-hypercube offsets per candidate with --robust (default 16)")
     w.add_argument("--quantile", type=float, default=None, metavar="Q",
                    help="with --robust: the Q-quantile of the offsets' levels instead of their mean power")
-    w.add_argument("--seed", type=int, default=0, help="seed of the search (default 0): same seed, same result")
+    w.add_argument("--seed", type=options.seed, default=0, help="seed of the search (default 0): same seed, same result")
     w.add_argument("--maxiter", type=options.positive_int, default=60, help="generations at most (default 60)")
     w.add_argument("--popsize", type=options.positive_int, default=12,
                    help="population per varied parameter (default 12)")

@@ -25,14 +25,23 @@ def strict(p) -> None:
 
 def positive_int(text: str) -> int:
     """An argparse type: a whole number ≥ 1 (a bad one is a usage error naming the option)."""
+    return _whole(text, 1)
+
+
+def seed(text: str) -> int:
+    """An argparse type: a random seed, a whole number ≥ 0."""
+    return _whole(text, 0)
+
+
+def _whole(text: str, least: int) -> int:
     import argparse
 
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number ≥ 1") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number ≥ 1")
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number ≥ {least}") from None
+    if value < least:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number ≥ {least}")
     return value
 
 

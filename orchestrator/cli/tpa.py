@@ -29,7 +29,7 @@ def add_parser(sub) -> None:
     t.add_argument("--validate", type=_names, default=[], metavar="COMP.IFACE[.DOF],...",
                    help="held-out indicator DOFs for the on-board validation")
     t.add_argument("--noise", type=float, default=0.0, help="relative noise added per channel (0.01 = 1 %% of its RMS)")
-    t.add_argument("--seed", type=int, default=0, help="seed of the noise (default 0)")
+    t.add_argument("--seed", type=options.seed, default=0, help="seed of the noise (default 0)")
     t.add_argument("--method", choices=("none", "tsvd", "tikhonov"), default="tikhonov",
                    help="inversion: plain least squares, truncated SVD or Tikhonov (default)")
     t.add_argument("--reg", type=_reg, default=0.1,

@@ -12,7 +12,7 @@ def add_parser(sub) -> None:
                    + "; e.g. bushing2.angle_y=uniform(87,93); repeat for several")
     w.add_argument("--samples", type=options.positive_int, required=True, metavar="N", help="number of samples ≥ 1")
     w.add_argument("--method", choices=METHODS, default="mc", help="mc: plain Monte Carlo (default); lhs: Latin hypercube")
-    w.add_argument("--seed", type=int, default=0, help="seed of the sample generator (default 0): same seed, same samples")
+    w.add_argument("--seed", type=options.seed, default=0, help="seed of the sample generator (default 0): same seed, same samples")
     w.add_argument("--band", action="append", default=None, metavar="LO:HI",
                    help="band [Hz] for the band levels, histograms and rank correlations; repeat (default: the whole "
                         "range and 400–500 Hz when covered)")
