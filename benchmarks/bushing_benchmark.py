@@ -9,12 +9,12 @@ accuracy are read together. Results: benchmarks/results/bushing.txt.
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
 from components.parts.bushing import TERMS, Bushing
 from components.fe.rubber import default_rubber
+from report import report  # benchmarks/, the script's own folder
 
 A, B, L = 0.012, 0.03, 0.06  # a typical suspension bushing: Ø24/Ø60 mm, 60 mm long
 F = np.arange(1.0, 501.0)
@@ -37,11 +37,7 @@ def main() -> None:
         errs = [np.max(np.abs(D[:, i, j] / Dref[:, i, j] - 1)) for i, j in TERMS.values()]
         lines.append(f"{nr:>8} {ndof:>7} {ta:>11.2f} {ts:>12.2f} {1e3 * ts / len(F):>8.2f}   "
                      + " ".join(f"{e:.1e}" for e in errs))
-    text = "\n".join(lines)
-    print(text)
-    out = Path(__file__).with_name("results")
-    out.mkdir(exist_ok=True)
-    (out / "bushing.txt").write_text(text + "\n")
+    report(lines, "bushing")
 
 
 if __name__ == "__main__":

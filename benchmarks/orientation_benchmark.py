@@ -26,6 +26,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 from regression import compare  # noqa: E402
+from report import report  # noqa: E402  (benchmarks/, the script's own folder)
 
 
 def timed(cmd) -> float:
@@ -76,11 +77,7 @@ def main() -> None:
                       f"    {kind} / in-process: {t_fmu / t_in:5.2f}; orientation.csv identical: {same} "
                       f"(largest difference {rel:.1e} of a column's largest value)"]
     lines.append(condensed_vs_full())
-    text = "\n".join(lines)
-    print(text)
-    res = Path(__file__).with_name("results")
-    res.mkdir(exist_ok=True)
-    (res / "orientation.txt").write_text(text + "\n")
+    report(lines, "orientation")
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from orientation_benchmark import timed  # noqa: E402  (one command, timed in a fresh process)
+from report import report  # noqa: E402  (benchmarks/, the script's own folder)
 
 
 def main() -> None:
@@ -51,11 +52,7 @@ def main() -> None:
              f"ratio {t_run_t / t_run:4.2f} (target ≤ 1.20)",
              f"  orientation study:             {t_or:6.1f} s; with the target {t_or_t:6.1f} s; "
              f"ratio {t_or_t / t_or:4.2f} (target ≤ 1.50)"]
-    text = "\n".join(lines)
-    print(text)
-    res = Path(__file__).with_name("results")
-    res.mkdir(exist_ok=True)
-    (res / "tpa.txt").write_text(text + "\n")
+    report(lines, "tpa")
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from report import report  # benchmarks/, the script's own folder
 
 ANGLES = ["bushing1.angle_x=uniform(-3,3)", "bushing1.angle_y=uniform(-3,3)",
           "bushing2.angle_y=uniform(87,93)", "bushing2.angle_z=uniform(-3,3)"]
@@ -77,11 +78,7 @@ def main() -> None:
              f"  + G' and eta of both bushings, estimated: {t_mc + rubber:7.1f} s  ({(t_mc + rubber) / TARGET_S:.1f} x "
              "the target: the rubber needs a faster parametric form)",
              "  " + proc.stdout.strip().splitlines()[1].strip()]
-    text = "\n".join(lines)
-    print(text)
-    res = Path(__file__).with_name("results")
-    res.mkdir(exist_ok=True)
-    (res / "uncertainty.txt").write_text(text + "\n")
+    report(lines, "uncertainty")
 
 
 if __name__ == "__main__":

@@ -4,28 +4,16 @@ import csv
 import numpy as np
 import pytest
 
-from components.formats import save_component
-from components.reduction import from_matrices
+from spring_systems import driven_spring
 
 K = np.array([3e6, 2e6, 1e6, 1e3, 1e3, 1e3])  # the receiver spring's stiffness along its own axes
 
 
 def analytic_system(tmp_path):
-    """A near-rigid spring a, loaded along x, drives the receiver b with a fixed motion U e_x. Turned by
-    R = Rz(θz) Ry(θy), b sees u_local = Rᵀ e_x U = (cz cy, −sz, cz sy) U, so the power into it is
-    ½ ω η |U|² (k_x cz² cy² + k_y sz² + k_z cz² sy²): least, k_z, at θz = 0, θy = 90°."""
-    iface = [{"name": "p", "ref_point": [0.0, 0.0, 0.0]}]
-    a = from_matrices("a", 1e15 * np.eye(6), 1e-6 * np.eye(6), iface, eta=0.01, loads={"f": np.eye(6)[0]})
-    b = from_matrices("b", np.diag(K), 1e-6 * np.eye(6), iface, eta=0.05)
-    save_component(a, tmp_path / "a.npz")
-    save_component(b, tmp_path / "b.npz")
-    p = tmp_path / "analytic.toml"
-    p.write_text('name = "analytic"\nreceiver = "b"\nconnections = [["a.p", "b.p"]]\n'
-                 "[frequencies]\nstart = 10.0\nstop = 100.0\nstep = 30.0\n"
-                 '[components.a]\nfile = "a.npz"\n[components.b]\nfile = "b.npz"\n'
-                 'placement = { position = [0.0, 0.0, 0.0], angles_deg = [0.0, 20.0, 40.0] }\n'
-                 '[[loads]]\nname = "f"\ncomponent = "a"\ncase = "f"\n')
-    return p
+    """The receiver b, stiffness K, turned by R = Rz(θz) Ry(θy) from (20°, 40°), sees the motion
+    u_local = Rᵀ e_x U = (cz cy, −sz, cz sy) U, so the power into it is ½ ω η |U|² (k_x cz² cy² + k_y sz² +
+    k_z cz² sy²): least, k_z, at θz = 0, θy = 90°."""
+    return driven_spring(tmp_path, K, 0.05, angles_deg=(0.0, 20.0, 40.0), name="analytic")
 
 
 def level(theta_y, theta_z):

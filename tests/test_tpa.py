@@ -1,7 +1,6 @@
 """Noise transfer functions, target pressure and path contributions: closed forms, phasor sums, the
 A-weighting against IEC 61672-1, NTF files and bad input."""
 import csv
-import os
 
 import numpy as np
 import pytest
