@@ -318,7 +318,6 @@ for bad in ({"rubber.alpha": 1.5}, {"loss_scale": -1.0}, {"rubber.nope": 1.0}):
 out = dict(tunable=tun, errors=errors, blocks=[b.name for b in c.interfaces],
            D1=[D1.real.tolist(), D1.imag.tolist()], D2=[D2.real.tolist(), D2.imag.tolist()])
 print("RESULT " + json.dumps(out), flush=True)
-os._exit(0)
 """
 
 

@@ -62,6 +62,44 @@ print("RESULT " + json.dumps(out), flush=True)
 """
 
 
+VALGRIND_SCRIPT = """
+import sys
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+d = extract(sys.argv[1])
+md = read_model_description(d)
+vr = {v.name: v.valueReference for v in md.modelVariables}
+s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="x")
+s.instantiate()
+s.setupExperiment(startTime=0.0)
+s.enterInitializationMode()
+s.exitInitializationMode()
+s.setReal([vr["frequency"]], [120.0])
+s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1.0)
+print("RESULT", s.getReal([vr["D_re[1,1]"]])[0], flush=True)
+s.terminate()
+s.freeInstance()
+"""
+
+
+@pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind not installed")
+def test_fmu_binary_has_no_memory_errors(fmus, kind, tmp_path):
+    """A host instantiates, uses and frees the FMU, then exits normally, under valgrind's memcheck: no invalid
+    read, write or free inside the FMU's binary, at run time or in its library destructor at exit. (pythonfmu's
+    own export library fails this on every exit: its static interpreter state is released twice, a heap
+    corruption that aborts a host only now and then; docs/component-contract.md.)"""
+    import re
+
+    proc = subprocess.run(["valgrind", "--error-limit=no", "--num-callers=20", sys.executable, "-c", VALGRIND_SCRIPT,
+                           str(fmus[kind])], capture_output=True, text=True, timeout=600,
+                          env={**os.environ, "PYTHONMALLOC": "malloc"}, cwd=tmp_path)
+    assert proc.returncode == 0 and "RESULT" in proc.stdout, proc.stderr[-2000:]
+    reports = re.split(r"\n==\d+== \n", proc.stderr)
+    ours = [r for r in reports if re.search(r"Invalid (read|write|free)|Mismatched free|free'd", r)
+            and "binaries/linux64" in r]
+    assert not ours, ours[0][-3000:]
+
+
 def _complex(res, key):
     return np.array(res[f"{key}_re"]) + 1j * np.array(res[f"{key}_im"])
 
@@ -435,8 +473,6 @@ for _ in range(8):
     rows.append([sim.get_real("b::" + n) for n in names])
 sim.terminate()
 print("RESULT " + json.dumps(rows), flush=True)
-import os
-os._exit(0)  # ecospy's own teardown
 """
 
 
@@ -564,7 +600,7 @@ def test_fmu_breaking_the_contract_is_refused(tmp_path):
     pythonfmu's own export library corrupts the heap of the process that instantiates it (it releases a
     borrowed reference to the slave module's dict), so the foreign FMU gets a process of its own that does
     nothing else after the instantiation."""
-    missing, second = run_script(FOREIGN_SCRIPT, tmp_path)
+    missing, second = run_script(FOREIGN_SCRIPT, tmp_path, teardown=False)
     assert "missing contract variable" in missing and "interface_name[1]" in missing
     assert "instantiated once per process" in second
     nan_py, nan_native = run_script(NAN_SCRIPT, tmp_path)

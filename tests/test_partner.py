@@ -103,7 +103,7 @@ def test_worked_partner_example(tmp_path, monkeypatch):
     from pathlib import Path
 
     doc = (Path(__file__).parents[1] / "docs" / "partner-example.md").read_text()
-    code = re.search(r"```python\n(.*?)```", doc, re.S).group(1) + "\nimport os; os._exit(0)\n"
+    code = re.search(r"```python\n(.*?)```", doc, re.S).group(1)
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
     errs = dict(ln.rsplit(" ", 1) for ln in proc.stdout.strip().splitlines()[-3:])

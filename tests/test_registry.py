@@ -81,8 +81,7 @@ def test_a_new_kind_runs_in_a_system_and_as_an_fmu(spring_mass, tmp_path):
     assert sorted(os.listdir(tmp_path / "fmus")) == ["s1.fmu", "s2.fmu"]
     code = ("import json, os, sys\nfrom fmus.loader import FMUComponent\nc = FMUComponent(sys.argv[1])\n"
             "D, T = c.dynamic_stiffness([10.0, 200.0], 'push')\n"
-            "print('RESULT ' + json.dumps([D.real.tolist(), D.imag.tolist(), T.real.tolist()]), flush=True)\n"
-            "os._exit(0)\n")
+            "print('RESULT ' + json.dumps([D.real.tolist(), D.imag.tolist(), T.real.tolist()]), flush=True)\n")
     D_re, D_im, T_re = run_script(code, tmp_path / "fmus" / "s1.fmu")
     D0, T0 = spring_mass.make({}, "s1").dynamic_stiffness([10.0, 200.0], "push")
     assert np.array_equal(np.array(D_re) + 1j * np.array(D_im), D0)

@@ -186,7 +186,7 @@ def test_rim_in_a_system_and_as_fmu(tmp_path):
         m.close()
     code = ("import json, os, sys\nimport numpy as np\nfrom fmus.loader import FMUComponent\n"
             "c = FMUComponent(sys.argv[1])\nD = c.dynamic_stiffness([5.0, 120.0])[0]\n"
-            "print('RESULT ' + json.dumps([D.real.tolist(), D.imag.tolist()]), flush=True)\nos._exit(0)\n")
+            "print('RESULT ' + json.dumps([D.real.tolist(), D.imag.tolist()]), flush=True)\n")
     res = run_script(code, path)
     D = np.array(res[0]) + 1j * np.array(res[1])
     assert np.array_equal(D, comp.dynamic_stiffness([5.0, 120.0])[0])

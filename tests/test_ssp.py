@@ -27,7 +27,6 @@ for _ in range(5):
     ex.step()
     rows.append(obs.last_real_values(slave_index=idx, variable_references=[vr[n] for n in names]))
 print("RESULT " + json.dumps(rows), flush=True)
-os._exit(0)  # pythonfmu FMUs may crash the interpreter teardown
 """
 
 

@@ -665,8 +665,11 @@ private:
 namespace
 {
 
+// Plain pointer (no static destructor): a static std::shared_ptr is destroyed by the C++ exit handlers
+// before this library's destructor below runs at process exit, so that destructor released it a second
+// time and corrupted the heap ("corrupted double-linked list" at exit, rarely, under load).
 std::mutex pyStateMutex{};
-std::shared_ptr<PyState> pyState{};
+PyState* pyState = nullptr;
 
 } // namespace
 
@@ -675,13 +678,11 @@ std::unique_ptr<SlaveInstance> pythonfmu::createInstance(fmu_data data)
     {
         auto const ensurePyStateAlive = [&]() {
             auto const lock = std::lock_guard{pyStateMutex};
-            if (nullptr == pyState) pyState = std::make_shared<PyState>();
+            if (nullptr == pyState) pyState = new PyState();
         };
 
         ensurePyStateAlive();
-        auto c = std::make_unique<PySlaveInstance>(data);
-        data.pyState = pyState;
-        return c;
+        return std::make_unique<PySlaveInstance>(data);
     }
 }
 
@@ -694,7 +695,13 @@ extern "C" {
 // Thus, use DllMain on Windows and __attribute__((destructor)) on Linux for signaling to the PyState about de-initialization.
 void finalizePythonInterpreter()
 {
-    pyState = nullptr;
+    PyState* state = nullptr;
+    {
+        auto const lock = std::lock_guard{pyStateMutex};
+        state = pyState;
+        pyState = nullptr;
+    }
+    delete state;
 }
 }
 
