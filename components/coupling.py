@@ -397,6 +397,9 @@ class Condensed:
         pos = -np.ones(coupling.n, int)
         pos[c] = np.arange(c.size)
         self.local = {n: pos[coupling.maps[n]] for n in self.changing}
+        # a changing component on consecutive condensed DOFs is added by slicing (the usual case)
+        self._slices = {n: slice(int(m[0]), int(m[0]) + m.size) if np.array_equal(m, np.arange(m[0], m[0] + m.size))
+                        else None for n, m in self.local.items()}
         self._whole = len(self.changing) == 1 and np.array_equal(self.local[self.changing[0]], np.arange(c.size))
         Dg, rg = coupling.assemble(fixed_parts)
         self.n_f, self.n_loads = Dg.shape[0], rg.shape[-1]
@@ -423,8 +426,12 @@ class Condensed:
             A, b = self.S.copy(), self.s.copy()
             for name in self.changing:
                 D, T = changing_parts[name]
-                m = self.local[name]
-                A[:, m[:, None], m[None, :]] += D
+                m = self._slices[name]
+                if m is None:
+                    m = self.local[name]
+                    A[:, m[:, None], m[None, :]] += D
+                else:
+                    A[:, m, m] += D
                 b[:, m] -= T
         try:
             Uc = np.linalg.solve(A, b)

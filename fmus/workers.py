@@ -18,6 +18,16 @@ from components.contract import Interface, check_load_case
 from components.errors import InputError
 
 
+def one_blas_thread() -> None:
+    """Limit this worker process's BLAS/OpenMP to one thread: its pool already puts one process on each
+    core, and each process's BLAS threads spinning for the same cores made a 2-core Monte Carlo 1.7× slower."""
+    from threadpoolctl import threadpool_limits
+
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):  # libraries loaded later
+        os.environ[var] = "1"
+    threadpool_limits(1)  # and those loaded already
+
+
 def die_with_parent(parent_pid: int) -> None:
     """Make this worker process end when ``parent_pid`` does, however the parent ends (``kill -9``
     included): Linux's parent-death signal where there is one, and everywhere a watchdog thread that
@@ -51,6 +61,7 @@ def die_with_parent(parent_pid: int) -> None:
 def _serve(path: str, parameters: dict, conn, parent_pid: int | None = None) -> None:  # pragma: no cover
     if parent_pid is not None:
         die_with_parent(parent_pid)
+    one_blas_thread()
     try:
         from fmus.loader import FMUComponent
 

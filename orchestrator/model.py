@@ -185,8 +185,10 @@ class System:
 
         src = self.spec.components[name].source
         pos = self.f_hz > 0
+        active = (np.zeros(len(self.f_hz)) if checks.passive_within(D[pos], 1e-6)  # the cheap proof first
+                  else np.where(pos, checks.activity_per_line(D), 0.0))
         for what, values in (("not reciprocal (D ≠ Dᵀ)", checks.asymmetry_per_line(D)),
-                             ("active (Im D has a negative eigenvalue)", np.where(pos, checks.activity_per_line(D), 0.0))):
+                             ("active (Im D has a negative eigenvalue)", active)):
             bad = values > 1e-6
             if bad.any():
                 k = int(np.argmax(values))

@@ -82,7 +82,10 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
     before = {c: model.components[c].tunable_parameters() for c in tuned if c in model.components}
     tot, path, dof, pressure = [], [], [], []
     condensed = {}  # the rest of the system condensed onto the DOFs of the components a point changes
+    fast = [c for c in before if hasattr(model.components[c], "prepare_variants")]
     try:
+        for c in fast:  # e.g. a reduced bushing whose rubber varies: diagonalised once per line
+            model.components[c].prepare_variants(model.f_hz)
         for pt in points:
             model.placements = dict(base)
             by_component = {}
@@ -90,23 +93,30 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
                 by_component.setdefault(comp, {})[param] = float(v)
             changing = tuple(sorted(by_component))
             for comp, values in before.items():  # a point is the base system with the point's parameters
-                if comp not in changing and model.components[comp].tunable_parameters() != values:
-                    model.set_parameters(comp, values)
+                want = dict(values, **{p: v for p, v in by_component.get(comp, {}).items() if p not in PLACEMENT_PARAMS})
+                if model.components[comp].tunable_parameters() != want:
+                    model.set_parameters(comp, want)
             if condense and changing and len(changing) < len(model.components):
                 if changing not in condensed or not model.is_current(condensed[changing]):
                     condensed[changing] = model.condense(changing)
             for comp, values in by_component.items():
-                model.set_parameters(comp, values)
+                placement = {p: v for p, v in values.items() if p in PLACEMENT_PARAMS}
+                if placement:
+                    model.set_parameters(comp, placement)
             res = model.evaluate(check=False, condensed=condensed.get(changing))
             tot.append(res.power_total), path.append(res.power_path), dof.append(res.power_dof)
             if res.ntf is not None:
                 pressure.append(res.target_pressure()[0])
-    finally:  # leave the model as it was: placements and the varied components' parameters
+    finally:  # leave the model as it was: placements, the varied components' parameters, direct solves
         model.placements = base
+        for c in fast:
+            model.components[c].end_variants()
         for c, values in before.items():
             if model.components[c].tunable_parameters() != values:
                 model.components[c].set_parameters(values)
                 model.refresh([c])
+            elif c in fast:
+                model.refresh([c])  # its D(ω) as the direct solve gives it, as before the points
     out = {"power_total": np.array(tot), "power_path": np.array(path), "power_dof": np.array(dof)}
     if pressure:
         out["target_pressure"] = np.array(pressure)
@@ -130,9 +140,10 @@ def _stop(ex) -> None:
 def _init_worker(model_bytes, parent_pid):
     import pickle
 
-    from fmus.workers import die_with_parent
+    from fmus.workers import die_with_parent, one_blas_thread
 
     die_with_parent(parent_pid)  # a killed sweep leaves no workers behind
+    one_blas_thread()
     global _WORKER_MODEL
     _WORKER_MODEL = pickle.loads(model_bytes)
 

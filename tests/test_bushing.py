@@ -321,15 +321,20 @@ print("RESULT " + json.dumps(out), flush=True)
 """
 
 
-def test_reduced_bushing_is_the_fe_bushing_over_its_declared_range(tmp_path):
+@pytest.fixture(scope="module")
+def fe_and_reduced():
+    fe = Bushing(0.012, 0.03, 0.06, default_rubber(), n_radial=4)
+    return fe, fe.reduced()
+
+
+def test_reduced_bushing_is_the_fe_bushing_over_its_declared_range(fe_and_reduced, tmp_path):
     """The reduced form (what systems and FMUs use) against the FE bushing at random rubbers inside the
     declared range — G0, G∞ ±40 %, τ, α, K ±20 %, ρ ±8 %, loss_scale 0.6…1.4 — over 0…2 kHz: within the
     stated 1e-8; outside the range it refuses; the file form round-trips exactly."""
     from components.formats import load_component, save_component
     from components.parts.bushing_reduced import ReducedBushing
 
-    fe = Bushing(0.012, 0.03, 0.06, default_rubber(), n_radial=4)
-    rb = fe.reduced()
+    fe, rb = fe_and_reduced
     assert isinstance(rb, ReducedBushing) and rb.validation_error <= 1e-8
     rng = np.random.default_rng(7)
     f = np.r_[0.0, np.geomspace(1.0, 2000.0, 12)]
@@ -357,6 +362,51 @@ def test_reduced_bushing_is_the_fe_bushing_over_its_declared_range(tmp_path):
     save_component(rb, tmp_path / "rb.npz")
     again = load_component(tmp_path / "rb.npz")
     assert np.array_equal(again.dynamic_stiffness(f)[0], rb.dynamic_stiffness(f)[0])
+    fe.set_parameters(p0)
+
+
+def test_shear_modulus_variants_equal_the_direct_solve(fe_and_reduced):
+    """After prepare_variants (one eigen-decomposition per line and harmonic) any shear modulus — G0, G∞, τ,
+    α, loss_scale at random inside the declared range — gives the direct solve's D to 1e-10 of each line's
+    largest entry; a change of K or ρ falls back to the direct solve (identical); the validated range is
+    still enforced; end_variants gives the direct solve back, and pickling drops the tables."""
+    import pickle
+
+    _, rb = fe_and_reduced
+    p0 = rb.tunable_parameters()
+    f = np.r_[0.0, np.linspace(1.0, 2000.0, 80)]
+    direct = rb.dynamic_stiffness(f)[0]
+    rb.prepare_variants(f)
+    rng = np.random.default_rng(11)
+    worst = 0.0
+    try:
+        for _ in range(8):
+            g = rng.uniform(0.6, 1.4)
+            trial = {"rubber.G0": p0["rubber.G0"] * g, "rubber.Ginf": p0["rubber.Ginf"] * g * rng.uniform(0.8, 1.2),
+                     "rubber.tau": p0["rubber.tau"] * rng.uniform(0.3, 3.0), "rubber.alpha": rng.uniform(0.17, 0.23),
+                     "loss_scale": rng.uniform(0.6, 1.4)}
+            rb.set_parameters(trial)
+            fast = rb.dynamic_stiffness(f)[0]
+            rb.end_variants()
+            ref = rb.dynamic_stiffness(f)[0]
+            rb.prepare_variants(f)
+            worst = max(worst, float((np.abs(fast - ref).max(axis=(1, 2)) / np.abs(ref).max(axis=(1, 2))).max()))
+            assert np.array_equal(fast, np.swapaxes(fast, 1, 2))
+        assert worst <= 1e-10, worst
+        rb.set_parameters({"rubber.G0": p0["rubber.G0"], "rubber.bulk": 1.1 * p0["rubber.bulk"]})
+        fallback = rb.dynamic_stiffness(f)[0]
+        rb.end_variants()
+        assert np.array_equal(fallback, rb.dynamic_stiffness(f)[0])
+        rb.prepare_variants(f)
+        rb.set_parameters(p0)
+        rb.set_parameters({"rubber.G0": 5 * p0["rubber.G0"], "rubber.Ginf": 5 * p0["rubber.Ginf"]})
+        with pytest.raises(InputError, match="validated"):
+            rb.dynamic_stiffness(f)
+        assert "_spectral" not in pickle.loads(pickle.dumps(rb)).__dict__
+    finally:
+        rb.end_variants()
+        rb.set_parameters(p0)
+    assert np.array_equal(rb.dynamic_stiffness(f)[0], direct)
 
 
 def test_bushing_fmu_with_tunable_rubber(tmp_path):

@@ -112,6 +112,25 @@ def test_model_checks_fail_on_broken_models():
     assert not checks.reciprocity(D).passed
 
 
+def test_cheap_passivity_proof_agrees_with_the_eigenvalues():
+    """checks.passive_within (one Cholesky) never passes a line whose activity (eigenvalues) is above the
+    tolerance, and passes the passive ones: random symmetric D with Im D shifted to a chosen activity."""
+    rng = np.random.default_rng(3)
+    n, tol = 12, 1e-6
+    for target in (-1e-3, -1e-5, 0.0, 2e-7, 9e-7, 1.1e-6, 1e-5, 1e-2):
+        A = rng.normal(size=(40, n, n))
+        B = rng.normal(size=(40, n, n))
+        R, H = A + np.swapaxes(A, 1, 2), B @ np.swapaxes(B, 1, 2)
+        lo = np.linalg.eigvalsh(H)[:, 0]
+        scale = np.maximum(np.abs(np.linalg.eigvalsh(R)).max(axis=1), np.linalg.eigvalsh(H)[:, -1])
+        H = H - (lo + target * scale)[:, None, None] * np.eye(n)  # λ_min(Im D) = −target·scale
+        D = R + 1j * H
+        act = checks.activity_per_line(D)
+        assert checks.passive_within(D, tol) <= bool(act.max() < tol)  # never a false pass
+        if act.max() <= -1e-5:
+            assert checks.passive_within(D, tol)  # clearly passive lines are proven so
+
+
 def test_cantilever_bending_frequencies_match_euler_bernoulli():
     L, b, h = 1.0, 0.04, 0.02
     model = FEModel(box_union_mesh([("beam", (0, 0, 0), (L, b, h))], (0.04, 0.02, 0.02)), STEEL, order=2)

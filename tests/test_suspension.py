@@ -209,6 +209,41 @@ def test_condensed_re_evaluation_equals_the_full_solve(model):
     assert model.components["car"].tunable_parameters() == {"loss_scale": 1.0}
 
 
+def test_rubber_variants_equal_direct_evaluation(model):
+    """Points that change both bushings' rubber (G0, loss_scale) and angles — the reduced bushings then
+    diagonalised once per line — give the power of setting each point's parameters and solving directly to
+    1e-10; afterwards the bushings' D(ω) and the model's power are bit for bit what they were."""
+    from orchestrator.sweep import evaluate_points
+
+    before = model.evaluate().power_total
+    D_before = {b: model.components[b].dynamic_stiffness(model.f_hz)[0] for b in ("bushing1", "bushing2")}
+    p0 = {b: model.components[b].tunable_parameters() for b in ("bushing1", "bushing2")}
+    rng = np.random.default_rng(5)
+    pts = [{("bushing1", "rubber.G0"): p0["bushing1"]["rubber.G0"] * rng.uniform(0.85, 1.15),
+            ("bushing1", "loss_scale"): rng.uniform(0.8, 1.2), ("bushing1", "angle_x"): rng.uniform(-3, 3),
+            ("bushing2", "rubber.G0"): p0["bushing2"]["rubber.G0"] * rng.uniform(0.85, 1.15),
+            ("bushing2", "angle_z"): rng.uniform(-3, 3)} for _ in range(4)]
+    pts.append({("bushing2", "loss_scale"): 0.9})  # bushing 1 back to its own rubber in between
+    fast = evaluate_points(model, pts)["power_total"]
+    base = dict(model.placements)
+    try:
+        for k, pt in enumerate(pts):
+            model.placements = dict(base)
+            for b in p0:
+                model.set_parameters(b, dict(p0[b], **{p: v for (c, p), v in pt.items() if c == b and p in p0[b]}))
+                for (c, p), v in pt.items():
+                    if c == b and p not in p0[b]:
+                        model.set_parameter(b, p, v)
+            assert _rel(fast[k], model.evaluate(check=False).power_total) < 1e-10, k
+    finally:
+        model.placements = base
+        for b in p0:
+            model.set_parameters(b, p0[b])
+    assert np.array_equal(model.evaluate().power_total, before)
+    for b, D in D_before.items():
+        assert np.array_equal(model.components[b].dynamic_stiffness(model.f_hz)[0], D)
+
+
 def test_orientation_pattern_of_the_default_parts(model):
     """With parts of realistic mass and stiffness the arm's in-plane mounted resonances sit at ~70, ~240 and
     ~445 Hz, and for the x force the orientation of bushing 1 matters most above 200 Hz — the thesis's finding

@@ -22,6 +22,17 @@ the shipped bushings: 500 lines in 0.2 s against 2.4 s for the FE model).
 
 This is what systems use for the ``bushing`` kind and what a bushing FMU carries (no mesh, no sparse
 solver): rubber parameters can change per variant without any FE work.
+
+**Many variants of the shear modulus** (Monte Carlo or optimisation over G′ and η; :meth:`ReducedBushing.
+prepare_variants`). With K and ρ fixed, μ₁μ₂ = ω²ρ/K =: c is fixed per line and the family above is linear
+in μ₁ after a scaling,
+
+    D_h = G A_qq + K B_qq − K X (μ₁ I + Λ)⁻¹ Xᵀ,   X = μ₁ P + Q,   B = V − c M,
+
+with Φ the eigenvectors of the line's pencil (B_uu, A_uu) (A = A_dev, Φᵀ A_uu Φ = I, Φᵀ B_uu Φ = Λ),
+P = A_qu Φ and Q = B_qu Φ. One eigen-decomposition per line and harmonic, done once, makes every further
+shear modulus an O(n_q² r) sum instead of an r × r solve: the same reduced model, exact to round-off
+(checked against the direct solve, tests/test_bushing.py).
 """
 from __future__ import annotations
 
@@ -84,10 +95,15 @@ class ReducedBushing:
             return memo[1]
         G = self.shear_modulus(f_hz)
         K, rho = self.material.bulk_modulus, self.material.rho
-        D = np.empty((len(f_hz), 12, 12), complex)
-        for k, f in enumerate(f_hz):
-            self._check_line(G[k], K, rho, f)
-            D[k] = evaluation.bushing_line(G[k], K, rho, f, self.harmonics)
+        spectral = self.__dict__.get("_spectral")
+        if spectral is not None and spectral.matches(f_hz, K, rho):
+            self._check_lines(G, K, rho, f_hz)
+            D = spectral.stiffness(G)
+        else:
+            D = np.empty((len(f_hz), 12, 12), complex)
+            for k, f in enumerate(f_hz):
+                self._check_line(G[k], K, rho, f)
+                D[k] = evaluation.bushing_line(G[k], K, rho, f, self.harmonics)
         out = (D, np.zeros((len(f_hz), 12), complex))
         self.__dict__["_memo"] = (key, out)
         return out
@@ -100,6 +116,33 @@ class ReducedBushing:
             raise InputError(f"bushing {self.name!r} at {f:g} Hz: the rubber is outside the range its reduced form "
                              f"was validated for ({why}); reduce it again for a wider range (parameter "
                              "'rubber_range' or 'f_max')")
+
+    def _check_lines(self, G, K, rho, f_hz):
+        """:meth:`_check_line` for all lines at once (the message is the first failing line's)."""
+        mu1, mu2 = evaluation.bushing_parameters(G, K, rho, f_hz)
+        lo, hi, plo, phi, m2, m2q = self.domain
+        a1, p1, a2 = np.abs(mu1), np.angle(mu1), np.abs(mu2)
+        ok = ((a1 >= lo * (1 - 1e-12)) & (a1 <= hi * (1 + 1e-12)) & (p1 <= phi + 1e-12) & (p1 >= -1e-12)
+              & ((p1 >= plo - 1e-12) | (a2 <= m2q * (1 + 1e-12))) & (a2 <= m2 * (1 + 1e-12))
+              & np.isfinite(f_hz) & (f_hz >= 0))
+        if not ok.all():
+            k = int(np.flatnonzero(~ok)[0])
+            self._check_line(G[k], K, rho, f_hz[k])
+
+    def prepare_variants(self, f_hz) -> None:
+        """Make D(ω) on these lines fast for any further shear modulus (rubber G-parameters, ``loss_scale``):
+        one eigen-decomposition per line and harmonic now (:class:`SpectralLines`), then every D(ω) at the
+        same K and ρ is a sum instead of a solve — equal to the direct solve to round-off (~1e-13 of max |D|).
+        A change of K or ρ, or other lines, falls back to the direct solve. :meth:`end_variants` undoes it."""
+        f_hz = np.atleast_1d(np.asarray(f_hz, float))
+        self.__dict__["_spectral"] = SpectralLines(self.harmonics, self.material.bulk_modulus,
+                                                   self.material.rho, f_hz)
+        self.__dict__.pop("_memo", None)
+
+    def end_variants(self) -> None:
+        """Back to the direct solve per line (what FMUs of this bushing do)."""
+        self.__dict__.pop("_spectral", None)
+        self.__dict__.pop("_memo", None)
 
     def reference_stiffness(self) -> np.ndarray:
         return np.zeros(12)  # D itself never vanishes: the sleeves are bonded through the rubber
@@ -148,6 +191,7 @@ class ReducedBushing:
     def __getstate__(self):
         state = dict(self.__dict__)
         state.pop("_memo", None)
+        state.pop("_spectral", None)
         return state
 
     # -- file form ----------------------------------------------------------------------------------
@@ -170,6 +214,55 @@ class ReducedBushing:
                     raise ValueError(f"array h{n}_{k} has shape {A.shape}, expected {want[k[:2]]}")
         return cls(meta["name"], from_parameters(meta["material"]), harmonics, meta["domain"], meta["f_max"],
                    meta["geometry"], meta["validation_error"], meta.get("loss_scale", 1.0))
+
+
+class SpectralLines:
+    """The reduced bushing's harmonics diagonalised per line for fixed K and ρ (module docstring):
+    :meth:`stiffness` gives the 12 × 12 D(ω) of every line for any shear modulus G(ω)."""
+
+    def __init__(self, harmonics: dict, bulk: float, rho: float, f_hz):
+        self.f_hz = np.array(f_hz, float)
+        self.bulk, self.rho = float(bulk), float(rho)
+        c = (2 * np.pi * self.f_hz) ** 2 * rho / bulk  # μ₁μ₂ = ω²ρ/K per line
+        self.parts = {}
+        for n, m in harmonics.items():
+            L = np.linalg.cholesky(m["uu_dev"])
+            Li = np.linalg.inv(L)  # A_uu = L Lᵀ: the pencil becomes a standard one, L⁻¹ B L⁻ᵀ
+            Vt, Mt = Li @ m["uu_vol"] @ Li.T, Li @ m["uu_mass"] @ Li.T
+            lam, Y = np.linalg.eigh(Vt[None] - c[:, None, None] * Mt[None])
+            Phi = Li.T[None] @ Y  # (n_f, r, r): Φᵀ A Φ = I, Φᵀ B Φ = Λ
+            B_qu = m["qu_vol"][None] - c[:, None, None] * m["qu_mass"][None]
+            self.parts[n] = (m["qq_dev"], m["qq_vol"][None] - c[:, None, None] * m["qq_mass"][None],
+                             (m["qu_dev"][None] @ Phi).astype(complex), (B_qu @ Phi).astype(complex), lam)
+        self._maps = []
+        for key in ("n0", "n1x", "n1y"):
+            idx, sign = evaluation.BUSHING_MAPS[key]
+            s = np.asarray(sign, float)
+            self._maps.append((1 if key == "n0" else 0, np.array(idx)[:, None], np.array(idx)[None, :],
+                               s[:, None] * s[None, :]))
+
+    def matches(self, f_hz, bulk, rho) -> bool:
+        return (bulk == self.bulk and rho == self.rho and f_hz.shape == self.f_hz.shape
+                and np.array_equal(f_hz, self.f_hz))
+
+    def harmonic(self, n: int, G) -> np.ndarray:
+        """D_h (n_f, n_q, n_q) of harmonic n for the shear modulus G (n_f,)."""
+        A_qq, B_qq, P, Q, lam = self.parts[n]
+        K = self.bulk
+        mu1 = G / K
+        X = mu1[:, None, None] * P + Q
+        Dh = G[:, None, None] * A_qq[None] + K * (B_qq - (X / (mu1[:, None] + lam)[:, None, :]) @ X.transpose(0, 2, 1))
+        return 0.5 * (Dh + Dh.transpose(0, 2, 1))
+
+    def stiffness(self, G) -> np.ndarray:
+        """The 12 × 12 D (n_f, 12, 12) of every line (the assembly of :func:`components.evaluation.bushing_line`;
+        the three blocks touch disjoint DOFs)."""
+        G = np.asarray(G, complex)
+        D = np.zeros((len(G), 12, 12), complex)
+        Dh = (self.harmonic(1, G), self.harmonic(0, G))
+        for which, rows, cols, sign in self._maps:
+            D[:, rows, cols] = sign * Dh[which]
+        return D
 
 
 def declared_domain(material: Rubber, f_max: float, rubber_range: dict | None = None) -> tuple:
