@@ -1,11 +1,14 @@
 """Monte Carlo on the shipped suspension: 10 000 samples × 500 lines × 2 loads, end to end (`uci uncertainty`,
-local processes), with the four bushing angles sampled (±3° mounting tolerance on every rotation the
-orientation study turns).
+local processes, Latin hypercube), with the four bushing angles the orientation study turns sampled (±3°
+mounting tolerance) and the rubber of both bushings: G0 ±15 % (its static modulus) and the loss factor
+(``loss_scale``) ±20 %, the batch variation of the issue — eight parameters.
 
-Target: ≤ 120 s in-process, also with G′ and η of both bushings sampled. The rubber part is measured as the
-time of one bushing's D(ω) recomputation per sample (the reduced bushing, 500 lines), and the run's time is
-extrapolated from it. Prints the times and ratios measured in this run; results in
-benchmarks/results/uncertainty.txt. The parts come from the disk cache (``UCI_CACHE``) when present.
+Target: ≤ 120 s in-process; through the parts' FMUs ≤ 2 × that. Through FMUs every rubber change makes the
+bushing FMU recompute its D on every line (an FMU has no per-variant shortcut), so that run uses a
+twentieth of the samples and its time per sample is compared. The angles alone are also run both ways
+(same samples), whose uncertainty.csv must be identical. Prints the times and ratios measured in this run;
+results in benchmarks/results/uncertainty.txt. The parts come from the disk cache (``UCI_CACHE``) when
+present.
 
     python benchmarks/uncertainty_benchmark.py [--samples 10000]
 """
@@ -21,63 +24,48 @@ from report import report  # benchmarks/, the script's own folder
 
 ANGLES = ["bushing1.angle_x=uniform(-3,3)", "bushing1.angle_y=uniform(-3,3)",
           "bushing2.angle_y=uniform(87,93)", "bushing2.angle_z=uniform(-3,3)"]
+RUBBER = [f"bushing{k}.{p}" for k in (1, 2) for p in ("rubber.G0=uniform(425000,575000)", "loss_scale=uniform(0.8,1.2)")]
 TARGET_S = 120.0
 
 
-def rubber_seconds_per_sample() -> float:
-    """One bushing's D(ω) on the suspension's 500 lines after a change of its rubber (best of 5)."""
-    from orchestrator.model import build_system
+def _run(args, out, fmus=None) -> tuple[float, str]:
+    cmd = [sys.executable, "-m", "orchestrator.cli", "uncertainty", "suspension", *args, "--method", "lhs",
+           "--chunk-size", "250", "--no-progress", "--out", out] + (["--fmus", fmus] if fmus else [])
+    t = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode:
+        sys.exit(proc.stderr)
+    return time.perf_counter() - t, proc.stdout
 
-    model = build_system("suspension", progress=False)
-    try:
-        b = model.components["bushing1"]
-        g0 = b.tunable_parameters()["rubber.G0"]
-        best = float("inf")
-        for k in range(5):
-            t = time.perf_counter()
-            model.set_parameters("bushing1", {"rubber.G0": g0 * (1.0 + 0.01 * (k + 1))})
-            best = min(best, time.perf_counter() - t)
-        model.set_parameters("bushing1", {"rubber.G0": g0})
-    finally:
-        model.close()
-    return best
+
+def _spec(n, params):
+    return ["--samples", str(n)] + [x for s in params for x in ("--sample", s)]
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--samples", type=int, default=10_000)
     n = ap.parse_args().samples
-    cmd = [sys.executable, "-m", "orchestrator.cli", "uncertainty", "suspension", "--samples", str(n),
-           "--method", "lhs", "--chunk-size", "250", "--no-progress"]
-    for s in ANGLES:
-        cmd += ["--sample", s]
+    n_fmu = max(n // 20, 10)
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", "suspension", "--out", f"{tmp}/warm",
                         "--no-progress"], capture_output=True, check=True)  # the parts into the cache
-        t = time.perf_counter()
-        proc = subprocess.run(cmd + ["--out", f"{tmp}/mc"], capture_output=True, text=True)
-        t_mc = time.perf_counter() - t
-        if proc.returncode:
-            sys.exit(proc.stderr)
         subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--system", "suspension", "--out",
                         f"{tmp}/fmus", "--no-progress"], capture_output=True, check=True)
-        t = time.perf_counter()
-        fmu = subprocess.run(cmd + ["--fmus", f"{tmp}/fmus", "--out", f"{tmp}/mc_fmu"], capture_output=True, text=True)
-        t_fmu = time.perf_counter() - t
-        if fmu.returncode:
-            sys.exit(fmu.stderr)
-        same = Path(f"{tmp}/mc/uncertainty.csv").read_bytes() == Path(f"{tmp}/mc_fmu/uncertainty.csv").read_bytes()
-    per_rubber = rubber_seconds_per_sample()
-    rubber = n * 2 * per_rubber / 2  # G′ and η of a bushing change together: two recomputations a sample, 2 cores
-    lines = [f"Monte Carlo, {n} samples x 500 lines x 2 loads on the shipped suspension (2 cores):",
-             f"  four angles sampled, end to end:        {t_mc:7.1f} s  (target {TARGET_S:.0f} s: "
-             f"{t_mc / TARGET_S:.2f} of it)",
-             f"  the same through the parts' FMUs (pythonfmu): {t_fmu:7.1f} s  (FMU / in-process {t_fmu / t_mc:.2f}, "
-             f"target ≤ 2; uncertainty.csv identical: {same})",
-             f"  a bushing's D(f) after a rubber change:   {per_rubber * 1e3:7.1f} ms (reduced bushing, 500 lines)",
-             f"  + G' and eta of both bushings, estimated: {t_mc + rubber:7.1f} s  ({(t_mc + rubber) / TARGET_S:.1f} x "
-             "the target: the rubber needs a faster parametric form)",
-             "  " + proc.stdout.strip().splitlines()[1].strip()]
+        t_all, out_all = _run(_spec(n, ANGLES + RUBBER), f"{tmp}/all")
+        t_all_fmu, _ = _run(_spec(n_fmu, ANGLES + RUBBER), f"{tmp}/all_fmu", f"{tmp}/fmus")
+        t_small, _ = _run(_spec(n_fmu, ANGLES + RUBBER), f"{tmp}/all_small")
+        t_ang, _ = _run(_spec(n, ANGLES), f"{tmp}/ang")
+        t_ang_fmu, _ = _run(_spec(n, ANGLES), f"{tmp}/ang_fmu", f"{tmp}/fmus")
+        same = Path(f"{tmp}/ang/uncertainty.csv").read_bytes() == Path(f"{tmp}/ang_fmu/uncertainty.csv").read_bytes()
+    lines = [f"Monte Carlo on the shipped suspension, 500 lines x 2 loads, Latin hypercube, 2 cores:",
+             f"  {n} samples of eight parameters (four angles; G0 and eta of both bushings), end to end: "
+             f"{t_all:7.1f} s  (target {TARGET_S:.0f} s: {t_all / TARGET_S:.2f} of it)",
+             f"  {n_fmu} samples of the same, in-process {t_small:6.1f} s, through the parts' FMUs (pythonfmu) "
+             f"{t_all_fmu:6.1f} s: FMU / in-process {t_all_fmu / t_small:.1f} (target <= 2)",
+             f"  {n} samples of the four angles only: in-process {t_ang:6.1f} s, through FMUs {t_ang_fmu:6.1f} s: "
+             f"FMU / in-process {t_ang_fmu / t_ang:.2f}; uncertainty.csv identical: {same}",
+             "  " + out_all.strip().splitlines()[1].strip()]
     report(lines, "uncertainty")
 
 

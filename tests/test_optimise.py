@@ -76,6 +76,85 @@ def test_a_robust_optimum_is_less_sensitive_to_the_mounting_tolerance(tmp_path, 
     assert m_rob <= m_nom + 0.05 and s_rob <= s_nom + 1e-6
 
 
+NOTCH = dict(ka=1e4, m=1.0, eta_a=0.01, k_soft=10.0, k_stiff=1e6, eta_b=0.05, f=(45.0, 50.0, 55.0))
+
+
+def notch_system(tmp_path):
+    """A deep narrow minimum next to a broad shallow one. A mass-spring a (x: 10 kN/m, 1 kg, resonance 16 Hz;
+    rigid in every other DOF), loaded by a unit x force at 45–55 Hz (mass-like there), drives the receiver b:
+    soft (10 N/m) along its x axis, stiff (1 MN/m) along z, turned by θ about y. The x stiffness
+    k(θ) = k_soft cos²θ + k_stiff sin²θ passes a's mass line (a resonance) near θ = ±17°: at θ = 0 the power
+    is 30 dB below the broad plateau around θ = 90°, but 15 dB higher one degree off."""
+    from components.formats import save_component
+    from components.reduction import from_matrices
+
+    c = NOTCH
+    iface = [{"name": "p", "ref_point": [0.0, 0.0, 0.0]}]
+    a = from_matrices("a", np.diag([c["ka"]] + [1e15] * 5), np.diag([c["m"]] + [1e-6] * 5), iface, eta=c["eta_a"],
+                      loads={"f": np.eye(6)[0]})
+    b = from_matrices("b", np.diag([c["k_soft"], 1e6, c["k_stiff"], 1e3, 1e3, 1e3]), 1e-9 * np.eye(6), iface,
+                      eta=c["eta_b"])
+    save_component(a, tmp_path / "a.npz")
+    save_component(b, tmp_path / "b.npz")
+    p = tmp_path / "notch.toml"
+    p.write_text('name = "notch"\nreceiver = "b"\nconnections = [["a.p", "b.p"]]\n'
+                 "[frequencies]\nstart = 45.0\nstop = 55.0\nstep = 5.0\n"
+                 '[components.a]\nfile = "a.npz"\n[components.b]\nfile = "b.npz"\n'
+                 '[[loads]]\nname = "f"\ncomponent = "a"\ncase = "f"\n')
+    return p
+
+
+def notch_level(theta_deg):
+    """The band power [dB re 1 pW] of the notch system in closed form: the x–z block of a + b′ solved per line
+    (b′ = R diag(k) Rᵀ, R a turn by θ about y), P = ½ ω η_b Uᴴ K′_b U summed over the lines."""
+    c = NOTCH
+    w = 2 * np.pi * np.asarray(c["f"])
+    th = np.radians(np.atleast_1d(np.asarray(theta_deg, float)))[:, None]
+    co, si = np.cos(th), np.sin(th)
+    kxx = c["k_soft"] * co**2 + c["k_stiff"] * si**2
+    kzz = c["k_soft"] * si**2 + c["k_stiff"] * co**2
+    kxz = (c["k_soft"] - c["k_stiff"]) * co * si  # its sign (the turn's sense) does not change P
+    d = 1 + 1j * c["eta_b"]
+    A11 = c["ka"] * (1 + 1j * c["eta_a"]) - w**2 * c["m"] + kxx * d
+    A22 = 1e15 * (1 + 1j * c["eta_a"]) + kzz * d - w**2 * 1e-6
+    A12 = kxz * d
+    det = A11 * A22 - A12**2
+    ux, uz = A22 / det, -A12 / det
+    E = kxx * np.abs(ux) ** 2 + kzz * np.abs(uz) ** 2 + 2 * kxz * np.real(ux * np.conj(uz))
+    return 10 * np.log10((0.5 * w * c["eta_b"] * E).sum(axis=1) / 1e-12)
+
+
+def test_a_robust_optimum_gives_up_a_narrow_notch_for_a_broad_plateau(tmp_path, capsys):
+    """On a landscape with a deep narrow minimum (θ = 0) and a broad shallow one (θ = 90°) the nominal optimum
+    is the notch, where the closed form says it is (to 1e-6 dB); the robust optimum for a ±15° mounting
+    tolerance is the plateau: over the tolerance its mean power is > 10 dB lower than the notch's, although
+    its nominal level is > 25 dB higher."""
+    import h5py
+
+    from orchestrator.cli import main
+
+    sysfile = notch_system(tmp_path)
+    base = ["optimise", str(sysfile), "--vary", "b.angle_y=-45:135", "--objective", "power:45:55", "--seed", "2",
+            "--no-progress"]
+    assert main(base + ["--out", str(tmp_path / "nominal")]) == 0
+    assert main(base + ["--robust", "15", "--out", str(tmp_path / "robust")]) == 0
+    capsys.readouterr()
+    with open(tmp_path / "nominal" / "optimum.csv") as fh:
+        opt = next(r for r in csv.DictReader(fh) if r["case"] == "optimum")
+    x_nom = float(opt["b.angle_y_deg"])
+    with h5py.File(tmp_path / "robust" / "optimise.h5") as h:
+        x_rob = float(h["optimum"][0])
+    assert abs(x_nom) < 0.2 and float(opt["objective_db_re_1pw"]) == pytest.approx(notch_level(x_nom)[0], abs=1e-6)
+    assert abs(x_rob - 90.0) < 3.0
+    offsets = np.linspace(-15, 15, 301)
+
+    def mean_over_tolerance(x):
+        return 10 * np.log10(np.mean(10 ** (notch_level(x + offsets) / 10)))
+
+    assert mean_over_tolerance(x_nom) - mean_over_tolerance(x_rob) > 10.0
+    assert notch_level(x_rob)[0] - notch_level(x_nom)[0] > 25.0
+
+
 @pytest.mark.parametrize("extra, message", [
     (["--vary", "b.angle_y=10:10"], "is empty"),
     (["--vary", "b.angle_y=0:90", "--vary", "b.angle_y=0:45"], "given twice"),
@@ -86,6 +165,7 @@ def test_a_robust_optimum_is_less_sensitive_to_the_mounting_tolerance(tmp_path, 
     (["--vary", "b.angle_y=0:90", "--objective", "loudness"], "expected power:LO:HI"),
     (["--vary", "b.loss_scale=0.5:2", "--robust", "3"], "no angle is varied"),
     (["--vary", "b.angle_y=0:90", "--quantile", "0.9"], "needs --robust"),
+    (["--vary", "b.angle_y=0:355", "--robust", "10"], "tolerance: 365 is refused"),
 ])
 def test_bad_optimisations_are_refused_before_any_search(tmp_path, capsys, extra, message):
     from orchestrator.cli import main

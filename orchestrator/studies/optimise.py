@@ -143,6 +143,9 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
     try:
         obj_spec = parse_objective(objective, model)
         check_values(model, [(c, p, (lo, hi), None) for c, p, lo, hi in specs])  # before any search
+        if robust is not None:  # the tolerance set reaches past the range's ends
+            check_values(model, [(c, p, (lo - robust, hi + robust), f"{c}.{p} with the ±{robust:g}° tolerance:")
+                                 for c, p, lo, hi in specs if p in ANGLES])
         nominal_x = []
         for comp, param, _, _ in specs:
             pl = model.placements[comp]
