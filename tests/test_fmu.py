@@ -66,34 +66,36 @@ VALGRIND_SCRIPT = """
 import sys
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
-d = extract(sys.argv[1])
-md = read_model_description(d)
-vr = {v.name: v.valueReference for v in md.modelVariables}
-s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="x")
-s.instantiate()
-s.setupExperiment(startTime=0.0)
-s.enterInitializationMode()
-s.exitInitializationMode()
-s.setReal([vr["frequency"]], [120.0])
-s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1.0)
-print("RESULT", s.getReal([vr["D_re[1,1]"]])[0], flush=True)
-s.terminate()
-s.freeInstance()
+for path in sys.argv[1:]:
+    d = extract(path)
+    md = read_model_description(d)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="x")
+    s.instantiate()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    s.setReal([vr["frequency"]], [120.0])
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1.0)
+    print("RESULT", s.getReal([vr["D_re[1,1]"]])[0], flush=True)
+    s.terminate()
+    s.freeInstance()
 """
 
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind not installed")
-def test_fmu_binary_has_no_memory_errors(fmus, kind, tmp_path):
-    """A host instantiates, uses and frees the FMU, then exits normally, under valgrind's memcheck: no invalid
-    read, write or free inside the FMU's binary, at run time or in its library destructor at exit. (pythonfmu's
-    own export library fails this on every exit: its static interpreter state is released twice, a heap
-    corruption that aborts a host only now and then; docs/component-contract.md.)"""
+def test_fmu_binaries_have_no_memory_errors(fmus, tmp_path):
+    """A host instantiates, uses and frees an FMU of each kind, then exits normally, under valgrind's
+    memcheck: no invalid read, write or free inside the FMUs' binaries, at run time or in their library
+    destructors at exit. (pythonfmu's own export library fails this on every exit: its static interpreter
+    state is released twice, a heap corruption that aborts a host only now and then;
+    docs/component-contract.md.)"""
     import re
 
     proc = subprocess.run(["valgrind", "--error-limit=no", "--num-callers=20", sys.executable, "-c", VALGRIND_SCRIPT,
-                           str(fmus[kind])], capture_output=True, text=True, timeout=600,
+                           *(str(fmus[k]) for k in KINDS)], capture_output=True, text=True, timeout=600,
                           env={**os.environ, "PYTHONMALLOC": "malloc"}, cwd=tmp_path)
-    assert proc.returncode == 0 and "RESULT" in proc.stdout, proc.stderr[-2000:]
+    assert proc.returncode == 0 and proc.stdout.count("RESULT") == len(KINDS), proc.stderr[-2000:]
     reports = re.split(r"\n==\d+== \n", proc.stderr)
     ours = [r for r in reports if re.search(r"Invalid (read|write|free)|Mismatched free|free'd", r)
             and "binaries/linux64" in r]
