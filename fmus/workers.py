@@ -20,7 +20,8 @@ from components.errors import InputError
 
 def one_blas_thread() -> None:
     """Limit this worker process's BLAS/OpenMP to one thread: its pool already puts one process on each
-    core, and each process's BLAS threads spinning for the same cores made a 2-core Monte Carlo 1.7× slower."""
+    core, and each process's BLAS threads spinning for the same cores made a 2-core Monte Carlo 1.7× slower.
+    The environment variables it sets also reach the processes it spawns (an FMU's worker)."""
     from threadpoolctl import threadpool_limits
 
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):  # libraries loaded later
@@ -61,7 +62,6 @@ def die_with_parent(parent_pid: int) -> None:
 def _serve(path: str, parameters: dict, conn, parent_pid: int | None = None) -> None:  # pragma: no cover
     if parent_pid is not None:
         die_with_parent(parent_pid)
-    one_blas_thread()
     try:
         from fmus.loader import FMUComponent
 
