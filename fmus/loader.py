@@ -219,21 +219,35 @@ class FMUComponent:
 
     def set_parameters(self, values: dict) -> None:
         """Set tunable parameters (e.g. ``loss_scale``, a bushing's ``rubber.G0``); a value the
-        component refuses is an error naming the FMU and the parameter."""
-        for name, value in values.items():
+        component refuses is an error naming the FMU and the parameter. The FMU takes them one at a time and
+        checks each state, so a value refused only in combination with another's old value (G0 above the
+        old G∞) is tried again after the others."""
+        for name in values:
             v = self.vars.get(name)
             if v is None or v.causality != "parameter" or v.variability != "tunable":
                 tun = sorted(self.tunable_parameters())
                 raise InputError(f"FMU {self.path}: {name!r} is not a tunable parameter (tunable: {tun})")
-            try:
-                self.fmu.setReal([v.valueReference], [float(value)])
-                now = self.fmu.getReal([v.valueReference])[0]
-            except Exception as exc:  # noqa: BLE001  (fmpy raises FMICallException)
-                raise InputError(f"FMU {self.path}: setting {name} = {value!r} failed ({exc})") from None
-            if now != float(value):  # our FMUs keep the last valid value and say why
-                why = self._get_string(V.STATUS) if V.STATUS in self.vars else ""
-                raise InputError(f"FMU {self.path}: parameter {name} = {value!r} was refused"
-                                 + (f": {why}" if why else f" (it is {now!r})"))
+        pending = list(values.items())
+        while pending:
+            refused = [(name, value, why) for name, value in pending
+                       if (why := self._set_one(name, value)) is not None]
+            if len(refused) == len(pending):
+                name, value, why = refused[0]
+                raise InputError(f"FMU {self.path}: parameter {name} = {value!r} was refused{why}")
+            pending = [(name, value) for name, value, _ in refused]
+
+    def _set_one(self, name: str, value) -> str | None:
+        """Set one tunable parameter; None if the FMU took it, else why not (": reason" or " (it is …)")."""
+        v = self.vars[name]
+        try:
+            self.fmu.setReal([v.valueReference], [float(value)])
+            now = self.fmu.getReal([v.valueReference])[0]
+        except Exception as exc:  # noqa: BLE001  (fmpy raises FMICallException)
+            raise InputError(f"FMU {self.path}: setting {name} = {value!r} failed ({exc})") from None
+        if now == float(value):
+            return None
+        why = self._get_string(V.STATUS) if V.STATUS in self.vars else ""  # our FMUs keep the last valid value
+        return f": {why}" if why else f" (it is {now!r})"
 
     def dynamic_stiffness(self, f_hz, load=None):
         """D (n_f, 6n, 6n) and T (n_f, 6n) from the FMU, one setReal/getReal per line. T belongs to the

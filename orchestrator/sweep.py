@@ -77,9 +77,12 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
     ``condense``: the components a point leaves alone are condensed, once per set of changed components,
     onto the changed ones' DOFs (:meth:`orchestrator.model.System.condense`); the results equal the full
     solve's to round-off."""
+    unknown = sorted({c for pt in points for (c, _) in pt if c not in model.components})
+    if unknown:
+        raise InputError(f"unknown component {unknown[0]!r} (components: {', '.join(model.components)})")
     base = dict(model.placements)
     tuned = {c for pt in points for (c, p) in pt if p not in PLACEMENT_PARAMS}
-    before = {c: model.components[c].tunable_parameters() for c in tuned if c in model.components}
+    before = {c: model.components[c].tunable_parameters() for c in tuned}
     tot, path, dof, pressure = [], [], [], []
     condensed = {}  # the rest of the system condensed onto the DOFs of the components a point changes
     fast = [c for c in before if hasattr(model.components[c], "prepare_variants")]

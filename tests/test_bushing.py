@@ -308,14 +308,18 @@ D1 = c.dynamic_stiffness(f)[0]
 c.set_parameters({"rubber.G0": 2 * tun["rubber.G0"], "rubber.Ginf": 2 * tun["rubber.Ginf"],
                   "rubber.bulk": 2 * tun["rubber.bulk"], "rubber.rho": 2 * tun["rubber.rho"]})
 D2 = c.dynamic_stiffness(f)[0]
+# G0 above the old G∞ is refused on its own, accepted together with a higher G∞ in either order
+c.set_parameters({"rubber.G0": 1.2 * tun["rubber.Ginf"], "rubber.Ginf": 2.4 * tun["rubber.Ginf"]})
+order_free = c.tunable_parameters()["rubber.G0"] == 1.2 * tun["rubber.Ginf"]
+c.set_parameters({"rubber.G0": tun["rubber.G0"], "rubber.Ginf": tun["rubber.Ginf"]})
 errors = []
-for bad in ({"rubber.alpha": 1.5}, {"loss_scale": -1.0}, {"rubber.nope": 1.0}):
+for bad in ({"rubber.alpha": 1.5}, {"loss_scale": -1.0}, {"rubber.nope": 1.0}, {"rubber.G0": 2 * tun["rubber.Ginf"]}):
     try:
         c.set_parameters(bad)
         errors.append("accepted")
     except InputError as exc:
         errors.append(str(exc))
-out = dict(tunable=tun, errors=errors, blocks=[b.name for b in c.interfaces],
+out = dict(tunable=tun, errors=errors, order_free=order_free, blocks=[b.name for b in c.interfaces],
            D1=[D1.real.tolist(), D1.imag.tolist()], D2=[D2.real.tolist(), D2.imag.tolist()])
 print("RESULT " + json.dumps(out), flush=True)
 """
@@ -377,6 +381,7 @@ def test_shear_modulus_variants_equal_the_direct_solve(fe_and_reduced):
     f = np.r_[0.0, np.linspace(1.0, 2000.0, 80)]
     direct = rb.dynamic_stiffness(f)[0]
     rb.prepare_variants(f)
+    assert "_spectral" in rb.__dict__  # in use: it passed its own check against the direct solve
     rng = np.random.default_rng(11)
     worst = 0.0
     try:
@@ -397,8 +402,8 @@ def test_shear_modulus_variants_equal_the_direct_solve(fe_and_reduced):
         fallback = rb.dynamic_stiffness(f)[0]
         rb.end_variants()
         assert np.array_equal(fallback, rb.dynamic_stiffness(f)[0])
-        rb.prepare_variants(f)
         rb.set_parameters(p0)
+        rb.prepare_variants(f)
         rb.set_parameters({"rubber.G0": 5 * p0["rubber.G0"], "rubber.Ginf": 5 * p0["rubber.Ginf"]})
         with pytest.raises(InputError, match="validated"):
             rb.dynamic_stiffness(f)
@@ -435,6 +440,8 @@ def test_bushing_fmu_with_tunable_rubber(tmp_path):
     assert "rubber.alpha" in res["errors"][0] and "α" in res["errors"][0]
     assert "loss_scale" in res["errors"][1]
     assert "not a tunable parameter" in res["errors"][2]
+    assert "rubber.G0" in res["errors"][3] and "G∞" in res["errors"][3]  # above G∞ on its own: refused
+    assert res["order_free"]  # … but taken with a higher G∞, whichever comes first
 
 
 def test_degenerate_wall_is_refused_before_meshing(tmp_path):

@@ -217,6 +217,10 @@ def test_rubber_variants_equal_direct_evaluation(model):
 
     before = model.evaluate().power_total
     D_before = {b: model.components[b].dynamic_stiffness(model.f_hz)[0] for b in ("bushing1", "bushing2")}
+    for b in D_before:  # the parametric path is the one in use here (it passed its own check)
+        model.components[b].prepare_variants(model.f_hz)
+        assert "_spectral" in model.components[b].__dict__
+        model.components[b].end_variants()
     p0 = {b: model.components[b].tunable_parameters() for b in ("bushing1", "bushing2")}
     rng = np.random.default_rng(5)
     pts = [{("bushing1", "rubber.G0"): p0["bushing1"]["rubber.G0"] * rng.uniform(0.85, 1.15),
@@ -242,6 +246,8 @@ def test_rubber_variants_equal_direct_evaluation(model):
     assert np.array_equal(model.evaluate().power_total, before)
     for b, D in D_before.items():
         assert np.array_equal(model.components[b].dynamic_stiffness(model.f_hz)[0], D)
+    with pytest.raises(InputError, match="unknown component 'bushing3'"):
+        evaluate_points(model, [{("bushing3", "loss_scale"): 1.0}], condense=False)
 
 
 def test_orientation_pattern_of_the_default_parts(model):

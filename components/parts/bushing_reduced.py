@@ -128,16 +128,30 @@ class ReducedBushing:
         if not ok.all():
             k = int(np.flatnonzero(~ok)[0])
             self._check_line(G[k], K, rho, f_hz[k])
+            raise ModelError(f"bushing {self.name!r} at {f_hz[k]:g} Hz: outside the validated range")  # not reached
 
     def prepare_variants(self, f_hz) -> None:
         """Make D(ω) on these lines fast for any further shear modulus (rubber G-parameters, ``loss_scale``):
         one eigen-decomposition per line and harmonic now (:class:`SpectralLines`), then every D(ω) at the
-        same K and ρ is a sum instead of a solve — equal to the direct solve to round-off (~1e-13 of max |D|).
-        A change of K or ρ, or other lines, falls back to the direct solve. :meth:`end_variants` undoes it."""
+        same K and ρ is a sum instead of a solve — equal to the direct solve to round-off (~3e-12 of a line's
+        largest entry; checked here on nine lines, and not used beyond 1e-9). A change of K or ρ, or other
+        lines, falls back to the direct solve. :meth:`end_variants` undoes it."""
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
-        self.__dict__["_spectral"] = SpectralLines(self.harmonics, self.material.bulk_modulus,
-                                                   self.material.rho, f_hz)
         self.__dict__.pop("_memo", None)
+        K, rho = self.material.bulk_modulus, self.material.rho
+        spectral = SpectralLines(self.harmonics, K, rho, f_hz)
+        # its terms of order K cancel to order G: on an ill-conditioned reduced form that cancellation could
+        # lose digits, so it is checked against the direct solve on a few lines, and not used past 1e-9
+        G = self.shear_modulus(f_hz)
+        some = np.unique(np.linspace(0, len(f_hz) - 1, min(len(f_hz), 9)).round().astype(int))
+        try:
+            self._check_lines(G[some], K, rho, f_hz[some])
+        except InputError:
+            return  # outside the validated range at the nominal rubber: the direct solve says so where asked
+        fast = spectral.stiffness(G)[some]
+        ref = np.array([evaluation.bushing_line(G[k], K, rho, f_hz[k], self.harmonics) for k in some])
+        if (np.abs(fast - ref).max(axis=(1, 2)) / np.abs(ref).max(axis=(1, 2))).max() <= 1e-9:
+            self.__dict__["_spectral"] = spectral
 
     def end_variants(self) -> None:
         """Back to the direct solve per line (what FMUs of this bushing do)."""

@@ -143,9 +143,6 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
     try:
         obj_spec = parse_objective(objective, model)
         check_values(model, [(c, p, (lo, hi), None) for c, p, lo, hi in specs])  # before any search
-        if robust is not None:  # the tolerance set reaches past the range's ends
-            check_values(model, [(c, p, (lo - robust, hi + robust), f"{c}.{p} with the ±{robust:g}° tolerance:")
-                                 for c, p, lo, hi in specs if p in ANGLES])
         nominal_x = []
         for comp, param, _, _ in specs:
             pl = model.placements[comp]
@@ -155,6 +152,10 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
                 nominal_x.append(float(pl.angles_deg["xyz".index(param[-1])]))
             else:
                 nominal_x.append(float(model.components[comp].tunable_parameters()[param]))
+        if robust is not None:  # the tolerance set reaches past the range's ends (and the nominal's)
+            check_values(model, [(c, p, (min(lo, x0) - robust, max(hi, x0) + robust),
+                                  f"{c}.{p} with the ±{robust:g}° tolerance:")
+                                 for (c, p, lo, hi), x0 in zip(specs, nominal_x) if p in ANGLES])
         rob = None
         if robust is not None:
             from scipy.stats import qmc
