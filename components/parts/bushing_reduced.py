@@ -243,11 +243,16 @@ class SpectralLines:
             L = np.linalg.cholesky(m["uu_dev"])
             Li = np.linalg.inv(L)  # A_uu = L Lᵀ: the pencil becomes a standard one, L⁻¹ B L⁻ᵀ
             Vt, Mt = Li @ m["uu_vol"] @ Li.T, Li @ m["uu_mass"] @ Li.T
-            lam, Y = np.linalg.eigh(Vt[None] - c[:, None, None] * Mt[None])
-            Phi = Li.T[None] @ Y  # (n_f, r, r): Φᵀ A Φ = I, Φᵀ B Φ = Λ
-            B_qu = m["qu_vol"][None] - c[:, None, None] * m["qu_mass"][None]
+            lam, P, Q = [], [], []
+            for k in range(0, len(c), 256):  # in blocks of lines: the (lines, r, r) eigenvectors stay small
+                ck = c[k:k + 256, None, None]
+                lam_k, Y = np.linalg.eigh(Vt[None] - ck * Mt[None])
+                Phi = Li.T[None] @ Y  # Φᵀ A Φ = I, Φᵀ B Φ = Λ
+                lam.append(lam_k)
+                P.append((m["qu_dev"][None] @ Phi).astype(complex))
+                Q.append(((m["qu_vol"][None] - ck * m["qu_mass"][None]) @ Phi).astype(complex))
             self.parts[n] = (m["qq_dev"], m["qq_vol"][None] - c[:, None, None] * m["qq_mass"][None],
-                             (m["qu_dev"][None] @ Phi).astype(complex), (B_qu @ Phi).astype(complex), lam)
+                             np.concatenate(P), np.concatenate(Q), np.concatenate(lam))
         self._maps = []
         for key in ("n0", "n1x", "n1y"):
             idx, sign = evaluation.BUSHING_MAPS[key]
