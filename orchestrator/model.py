@@ -224,8 +224,18 @@ class System:
                 self.placements[comp] = self.placements[comp].with_(p, v)
         tunables = {p: v for p, v in values.items() if p not in PLACEMENT_PARAMS}
         if tunables:
+            source = self.__dict__.get("_ntf_model") if comp == self.spec.receiver else None
+            if source is not None and not getattr(c, "outputs", None):
+                raise InputError(f"component {comp!r}: its NTFs come from its acoustic model (ntf = \"model\"), "
+                                 "which its FMU does not carry: tuning it would leave them stale; run in-process")
             c.set_parameters(tunables)
             self.refresh([comp])
+            if source is not None:  # the body's damping is the air's too: its NTFs change with it
+                from .registry import model_ntf
+
+                self.spec.components[comp].ntf = source
+                model_ntf(self.spec, self.components)
+                self.ntf = self.spec.components[comp].ntf
 
     # -- evaluation --------------------------------------------------------------------------------
     def parts(self, coupling: Coupling) -> dict:
@@ -430,9 +440,6 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
     from .system import ModelNTF
 
     ntf = spec.components[spec.receiver].ntf
-    if isinstance(ntf, ModelNTF) and np.min(spec.frequencies) <= 0:
-        raise InputError(f"{spec.path}: component {spec.receiver!r}: ntf = \"model\" needs frequencies > 0 Hz (a free "
-                         "body's NTF has no static limit); start the [frequencies] above 0")
     if ntf is not None and not isinstance(ntf, ModelNTF):  # a table must cover the lines: refused before any build
         try:
             ntf.at(spec.frequencies)
@@ -454,8 +461,12 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
         for name, c in tqdm(spec.components.items(), desc=f"components of {spec.name}", disable=not progress,
                             unit="component"):
             comps[name] = make_component(c)
+        source = spec.components[spec.receiver].ntf
         model_ntf(spec, comps)
-        return System(spec, comps)
+        system = System(spec, comps)
+        if isinstance(source, ModelNTF):
+            system._ntf_model = source  # tabulated again whenever the receiver's parameters change
+        return system
     except BaseException:
         for c in comps.values():
             c.close()

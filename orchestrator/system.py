@@ -231,6 +231,9 @@ def load_system(system: str) -> SystemSpec:
                                  "(ntf = \"FILE\")")
             if "ntf_interface_nodes" in c or "ntf_target_nodes" in c:
                 raise InputError(f"{w}: ntf_interface_nodes/ntf_target_nodes belong to a UFF58 ntf table")
+            if freqs.min() <= 0:  # every route (run, sweeps, export-ssp) loads the file first: before any build
+                raise InputError(f"{w}: ntf = \"model\" needs frequencies > 0 Hz (a free body's NTF has no static "
+                                 "limit); start the [frequencies] above 0")
             try:
                 params = dict(c.get("parameters", {}))
                 spec.ntf = ModelNTF(BUILTIN[kind].ntf_targets(params, name), kind, params)

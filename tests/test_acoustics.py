@@ -270,6 +270,12 @@ def test_a_system_on_the_cabin_body_writes_its_targets(tmp_path):
     car = model.components["car"]
     direct = cb.noise_transfer_functions(car, {"design": "floor_panel"}, f)
     assert np.allclose(ntf[:, 0], direct.H[:, 0], rtol=1e-12, atol=0)
+    # the body's loss factor is the air's too: tuning the receiver tabulates its NTFs again
+    model.set_parameters("car", {"loss_scale": 2.0})
+    tuned = cb.noise_transfer_functions(car, {"design": "floor_panel"}, f)
+    assert np.array_equal(model.ntf.H, tuned.select(model.ntf.targets).H)
+    assert np.abs(tuned.H - direct.H).max() > 1e-3 * np.abs(direct.H).max()
+    model.close()
     header = (out / "spl.csv").read_text().splitlines()[0]
     assert "driver_ear.x.spl_dba" in header and (out / "tpa_driver_ear.png").is_file()
 
@@ -284,10 +290,10 @@ def test_bad_cabin_model_requests_are_refused_before_any_build(tmp_path, capsys,
     from orchestrator.cli import main
 
     p = cabin_system(tmp_path, **edit)
-    out = tmp_path / "out"
-    assert main(["run", str(p), "--out", str(out), "--no-progress"]) == 2
-    err = capsys.readouterr().err
-    assert message in err and "Traceback" not in err and not out.exists()
+    for cmd, out in (("run", tmp_path / "out"), ("export-ssp", tmp_path / "s.ssp")):
+        assert main([cmd, str(p), "--out", str(out), "--no-progress"]) == 2
+        err = capsys.readouterr().err
+        assert message in err and "Traceback" not in err and not out.exists(), cmd
 
 
 def test_blocked_forces_recover_the_cabin_spl_of_another_assembly(tmp_path, capsys):
