@@ -81,6 +81,12 @@ class Placement:
     def R(self) -> np.ndarray:
         return rotation(self.angles_deg)
 
+    def value(self, param: str) -> float:
+        """One of :data:`PLACEMENT_PARAMS` (x, y, z [m]; angle_x|y|z [deg])."""
+        if param in ("x", "y", "z"):
+            return float(self.position["xyz".index(param)])
+        return float(self.angles_deg["xyz".index(param[-1])])
+
     def with_(self, param: str, value: float) -> "Placement":
         """A copy with one of :data:`PLACEMENT_PARAMS` changed."""
         pos, ang = self.position.copy(), self.angles_deg.copy()

@@ -121,18 +121,33 @@ def bushing_parameters(G, bulk, rho, f_hz):
     return G / bulk, (2 * np.pi * f_hz) ** 2 * rho / G
 
 
-def outside_domain(mu1, mu2, domain):
-    """Why (μ₁, μ₂) lies outside the validated domain (|μ₁| lo, hi; arg μ₁ lo, hi; |μ₂| hi; |μ₂| below which
-    the loss angle may fall to 0), or None."""
-    a1, p1, a2 = abs(mu1), float(np.angle(mu1)), abs(mu2)
+def _domain_faults(mu1, mu2, domain):
+    """Where (μ₁, μ₂) (scalars or arrays) leaves the validated domain (|μ₁| lo, hi; arg μ₁ lo, hi; |μ₂| hi;
+    |μ₂| below which the loss angle may fall to 0): the masks (modulus, loss angle, frequency)."""
+    a1, p1, a2 = np.abs(mu1), np.angle(mu1), np.abs(mu2)
     lo, hi, plo, phi, m2, m2q = domain
-    if not lo * (1 - 1e-12) <= a1 <= hi * (1 + 1e-12):
-        return f"|G*|/K = {a1:.4g} outside {lo:.4g} … {hi:.4g}"
-    if p1 > phi + 1e-12 or p1 < -1e-12 or (p1 < plo - 1e-12 and a2 > m2q * (1 + 1e-12)):
-        return (f"loss angle {np.degrees(p1):.4g}° outside {np.degrees(plo):.4g}° … {np.degrees(phi):.4g}° "
-                f"(down to 0° only where ω²ρ/|G*| ≤ {m2q:.4g} 1/m²)")
-    if a2 > m2 * (1 + 1e-12):
-        return f"ω²ρ/|G*| = {a2:.4g} 1/m² above {m2:.4g} (frequency or density too high, or modulus too low)"
+    return (~((a1 >= lo * (1 - 1e-12)) & (a1 <= hi * (1 + 1e-12))),
+            (p1 > phi + 1e-12) | (p1 < -1e-12) | ((p1 < plo - 1e-12) & (a2 > m2q * (1 + 1e-12))),
+            a2 > m2 * (1 + 1e-12))
+
+
+def inside_domain(mu1, mu2, domain):
+    """Whether each (μ₁, μ₂) lies in the validated domain (the mask of all lines at once)."""
+    modulus, angle, frequency = _domain_faults(mu1, mu2, domain)
+    return ~(modulus | angle | frequency)
+
+
+def outside_domain(mu1, mu2, domain):
+    """Why one line's (μ₁, μ₂) lies outside the validated domain, or None."""
+    lo, hi, plo, phi, m2, m2q = domain
+    modulus, angle, frequency = _domain_faults(mu1, mu2, domain)
+    if modulus:
+        return f"|G*|/K = {abs(mu1):.4g} outside {lo:.4g} … {hi:.4g}"
+    if angle:
+        return (f"loss angle {np.degrees(float(np.angle(mu1))):.4g}° outside {np.degrees(plo):.4g}° … "
+                f"{np.degrees(phi):.4g}° (down to 0° only where ω²ρ/|G*| ≤ {m2q:.4g} 1/m²)")
+    if frequency:
+        return f"ω²ρ/|G*| = {abs(mu2):.4g} 1/m² above {m2:.4g} (frequency or density too high, or modulus too low)"
     return None
 
 

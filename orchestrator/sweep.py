@@ -38,11 +38,17 @@ def parse_vary(text: str) -> tuple[str, str, np.ndarray]:
     return comp, param, parse_range(rng, f"--vary {comp}.{param}", limit=100_000)
 
 
+def unique_keys(keys: list, option: str) -> list:
+    """``keys`` [(component, parameter)], refused with the names if one is given twice."""
+    twice = sorted({f"{c}.{p}" for c, p in keys if keys.count((c, p)) > 1})
+    if twice:
+        raise InputError(f"{option}: {', '.join(twice)} given twice")
+    return keys
+
+
 def grid(varies) -> list[dict]:
     """Full factorial grid of several --vary ranges: [{(comp, param): value, ...}, ...]."""
-    keys = [(c, p) for c, p, _ in varies]
-    if len(set(keys)) != len(keys):
-        raise InputError("--vary: the same parameter is given twice")
+    keys = unique_keys([(c, p) for c, p, _ in varies], "--vary")
     mesh = np.meshgrid(*[v for _, _, v in varies], indexing="ij")
     return [dict(zip(keys, vals)) for vals in zip(*[m.ravel() for m in mesh])]
 

@@ -49,23 +49,29 @@ def test_the_optimiser_finds_the_known_optimum_and_beats_every_single_angle(tmp_
     capsys.readouterr()
 
 
-def test_a_robust_optimum_is_less_sensitive_to_the_mounting_tolerance(tmp_path, capsys):
-    """With a ±20° tolerance on θy only, the robust optimum's mean over the tolerance is no worse than the nominal
-    optimum's, and its spread of levels over the tolerance set is smaller or equal."""
+def nominal_and_robust(sysfile, vary, objective, seed, tolerance, tmp_path, capsys):
+    """``uci optimise`` of one parameter, nominal and with ``--robust tolerance``: (the nominal optimum's
+    optimum.csv row, its parameter, the robust optimum's parameter)."""
     import h5py
 
     from orchestrator.cli import main
 
-    sysfile = analytic_system(tmp_path)
-    base = ["optimise", str(sysfile), "--vary", "b.angle_y=0:180", "--objective", "power:10:100", "--seed", "1",
-            "--no-progress"]
+    base = ["optimise", str(sysfile), "--vary", vary, "--objective", objective, "--seed", str(seed), "--no-progress"]
     assert main(base + ["--out", str(tmp_path / "nominal")]) == 0
-    assert main(base + ["--robust", "20", "--out", str(tmp_path / "robust")]) == 0
+    assert main(base + ["--robust", str(tolerance), "--out", str(tmp_path / "robust")]) == 0
     capsys.readouterr()
-    with h5py.File(tmp_path / "nominal" / "optimise.h5") as h:
-        x_nom = float(h["optimum"][0])
+    with open(tmp_path / "nominal" / "optimum.csv") as fh:
+        opt = next(r for r in csv.DictReader(fh) if r["case"] == "optimum")
     with h5py.File(tmp_path / "robust" / "optimise.h5") as h:
         x_rob = float(h["optimum"][0])
+    return opt, float(opt[f"{vary.split('=')[0]}_deg"]), x_rob
+
+
+def test_a_robust_optimum_is_less_sensitive_to_the_mounting_tolerance(tmp_path, capsys):
+    """With a ±20° tolerance on θy only, the robust optimum's mean over the tolerance is no worse than the nominal
+    optimum's, and its spread of levels over the tolerance set is smaller or equal."""
+    _, x_nom, x_rob = nominal_and_robust(analytic_system(tmp_path), "b.angle_y=0:180", "power:10:100", 1, 20,
+                                         tmp_path, capsys)
     offsets = np.linspace(-20, 20, 41)
 
     def mean_and_spread(x):
@@ -129,21 +135,8 @@ def test_a_robust_optimum_gives_up_a_narrow_notch_for_a_broad_plateau(tmp_path, 
     is the notch, where the closed form says it is (to 1e-6 dB); the robust optimum for a ±15° mounting
     tolerance is the plateau: over the tolerance its mean power is > 10 dB lower than the notch's, although
     its nominal level is > 25 dB higher."""
-    import h5py
-
-    from orchestrator.cli import main
-
-    sysfile = notch_system(tmp_path)
-    base = ["optimise", str(sysfile), "--vary", "b.angle_y=-45:135", "--objective", "power:45:55", "--seed", "2",
-            "--no-progress"]
-    assert main(base + ["--out", str(tmp_path / "nominal")]) == 0
-    assert main(base + ["--robust", "15", "--out", str(tmp_path / "robust")]) == 0
-    capsys.readouterr()
-    with open(tmp_path / "nominal" / "optimum.csv") as fh:
-        opt = next(r for r in csv.DictReader(fh) if r["case"] == "optimum")
-    x_nom = float(opt["b.angle_y_deg"])
-    with h5py.File(tmp_path / "robust" / "optimise.h5") as h:
-        x_rob = float(h["optimum"][0])
+    opt, x_nom, x_rob = nominal_and_robust(notch_system(tmp_path), "b.angle_y=-45:135", "power:45:55", 2, 15,
+                                           tmp_path, capsys)
     assert abs(x_nom) < 0.2 and float(opt["objective_db_re_1pw"]) == pytest.approx(notch_level(x_nom)[0], abs=1e-6)
     assert abs(x_rob - 90.0) < 3.0
     offsets = np.linspace(-15, 15, 301)

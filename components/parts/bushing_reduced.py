@@ -119,11 +119,7 @@ class ReducedBushing:
 
     def _check_lines(self, G, K, rho, f_hz):
         """:meth:`_check_line` for all lines at once (the message is the first failing line's)."""
-        mu1, mu2 = evaluation.bushing_parameters(G, K, rho, f_hz)
-        lo, hi, plo, phi, m2, m2q = self.domain
-        a1, p1, a2 = np.abs(mu1), np.angle(mu1), np.abs(mu2)
-        ok = ((a1 >= lo * (1 - 1e-12)) & (a1 <= hi * (1 + 1e-12)) & (p1 <= phi + 1e-12) & (p1 >= -1e-12)
-              & ((p1 >= plo - 1e-12) | (a2 <= m2q * (1 + 1e-12))) & (a2 <= m2 * (1 + 1e-12))
+        ok = (evaluation.inside_domain(*evaluation.bushing_parameters(G, K, rho, f_hz), self.domain)
               & np.isfinite(f_hz) & (f_hz >= 0))
         if not ok.all():
             k = int(np.flatnonzero(~ok)[0])

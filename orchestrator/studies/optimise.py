@@ -26,10 +26,11 @@ import re
 
 import numpy as np
 
+from components.coupling import PLACEMENT_PARAMS
 from components.errors import InputError
 
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
-from ..sweep import check_values, evaluate_points, parameter_column
+from ..sweep import check_values, evaluate_points, parameter_column, unique_keys
 
 ANGLES = ("angle_x", "angle_y", "angle_z")
 
@@ -127,10 +128,7 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
     from ..model import build_system
 
     specs = [parse_bounds(v) for v in vary]
-    keys = [(c, p) for c, p, _, _ in specs]
-    twice = sorted({f"{c}.{p}" for c, p in keys if keys.count((c, p)) > 1})
-    if twice:
-        raise InputError(f"--vary: {', '.join(twice)} given twice")
+    keys = unique_keys([(c, p) for c, p, _, _ in specs], "--vary")
     if robust is not None and not (np.isfinite(robust) and robust > 0):
         raise InputError(f"--robust {robust!r}: expected a tolerance > 0 [deg]")
     if quantile is not None and not (0 < quantile < 1):
@@ -143,15 +141,8 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
     try:
         obj_spec = parse_objective(objective, model)
         check_values(model, [(c, p, (lo, hi), None) for c, p, lo, hi in specs])  # before any search
-        nominal_x = []
-        for comp, param, _, _ in specs:
-            pl = model.placements[comp]
-            if param in ("x", "y", "z"):
-                nominal_x.append(float(pl.position["xyz".index(param)]))
-            elif param in ANGLES:
-                nominal_x.append(float(pl.angles_deg["xyz".index(param[-1])]))
-            else:
-                nominal_x.append(float(model.components[comp].tunable_parameters()[param]))
+        nominal_x = [model.placements[c].value(p) if p in PLACEMENT_PARAMS
+                     else float(model.components[c].tunable_parameters()[p]) for c, p, _, _ in specs]
         if robust is not None:  # the tolerance set reaches past the range's ends (and the nominal's)
             check_values(model, [(c, p, (min(lo, x0) - robust, max(hi, x0) + robust),
                                   f"{c}.{p} with the ±{robust:g}° tolerance:")

@@ -26,7 +26,7 @@ BAND = (400.0, 500.0)  # Fig 5.5: path shares of the power summed over this band
 def points(model, angles=ANGLES) -> tuple[list[dict], list[tuple[str, float]]]:
     pts, labels = [], []
     for label, comp, param in FAMILIES:
-        nominal = model.placements[comp].angles_deg["xyz".index(param[-1])]
+        nominal = model.placements[comp].value(param)
         for a in angles:
             pts.append({(comp, param): nominal + a})
             labels.append((label, float(a)))

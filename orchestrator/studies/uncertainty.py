@@ -8,7 +8,8 @@ Each ``--sample COMPONENT.PARAM=DIST`` gives a parameter a distribution of its *
 * ``lognormal(median, sd_log)``, with sd_log the standard deviation of ln x.
 
 A mounting tolerance of ±3° on bushing 2's nominal 90° is ``bushing2.angle_y=uniform(87,93)``. A rubber
-batch spread of 15 % on G0 = 1.2 MPa is ``bushing1.rubber.G0=normal(1.2e6,0.18e6)``.
+batch spread of 15 % on the shipped G0 = 0.5 MPa is ``bushing1.rubber.G0=normal(5e5,7.5e4)``, and one of
+20 % on its loss factor ``bushing1.loss_scale=uniform(0.8,1.2)``.
 
 Samples
 -------
@@ -44,7 +45,7 @@ import numpy as np
 from components.errors import InputError
 
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
-from ..sweep import check_values, parameter_column, run_points
+from ..sweep import check_values, parameter_column, run_points, unique_keys
 from ..targets import bands as default_bands
 
 DISTRIBUTIONS = {"uniform": 2, "normal": 2, "triangular": 3, "lognormal": 2}
@@ -146,10 +147,7 @@ def run_study(system: str, samples: list[str], n: int, out: str, method: str = "
     if not samples:
         raise InputError("uncertainty: give at least one --sample COMPONENT.PARAM=DIST")
     specs = [parse_sample(s) for s in samples]
-    keys = [(c, p) for c, p, _, _ in specs]
-    twice = sorted({f"{c}.{p}" for c, p in keys if keys.count((c, p)) > 1})
-    if twice:
-        raise InputError(f"--sample: {', '.join(twice)} given twice")
+    keys = unique_keys([(c, p) for c, p, _, _ in specs], "--sample")
     values = draw([d for _, _, d, _ in specs], n, method, seed)
     model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict)
     try:
