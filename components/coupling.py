@@ -40,6 +40,7 @@ Two grounded springs in parallel, a unit force on one of them:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -77,8 +78,8 @@ class Placement:
     position: np.ndarray = field(default_factory=lambda: np.zeros(3))
     angles_deg: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
-    @property
-    def R(self) -> np.ndarray:
+    @cached_property
+    def R(self) -> np.ndarray:  # a placement is changed by making a new one (with_), so R is computed once
         return rotation(self.angles_deg)
 
     def value(self, param: str) -> float:
@@ -211,7 +212,7 @@ class Coupling:
         """Two joined UCIs must have the same global reference point."""
         ga, gb = pa.position + pa.R @ A.ref_point, pb.position + pb.R @ B.ref_point
         gap = float(np.linalg.norm(ga - gb))
-        if gap > self.tol * max(1.0, np.linalg.norm(ga), np.linalg.norm(gb)):
+        if gap > self.tol and gap > self.tol * max(1.0, np.linalg.norm(ga), np.linalg.norm(gb)):
             raise InterfaceError(f"{self.where}{label}: reference points differ: they are {gap:.3g} m apart "
                                  f"({ga.round(6).tolist()} vs {gb.round(6).tolist()}); check the placements")
 
@@ -425,6 +426,15 @@ class Condensed:
 
     def solve(self, changing_parts: dict) -> np.ndarray:
         """U (n_f, n, n_loads) for the changing components' D′, T′ {name: (D′, T′)} in global axes."""
+        Uc = self.solve_changing(changing_parts)
+        U = np.empty((self.n_f, self.coupling.n, self.n_loads), complex)
+        U[:, self.c] = Uc
+        if self.o.size:
+            U[:, self.o] = self.X - self.Y @ Uc
+        return U
+
+    def solve_changing(self, changing_parts: dict) -> np.ndarray:
+        """U_c (n_f, n_c, n_loads): the motion of the condensed DOFs :attr:`c` alone (see :meth:`rows`)."""
         if self._whole:  # one component that owns every condensed DOF, in its own order
             D, T = changing_parts[self.changing[0]]
             A, b = self.S + D, self.s - T
@@ -440,14 +450,26 @@ class Condensed:
                     A[:, m, m] += D
                 b[:, m] -= T
         try:
-            Uc = np.linalg.solve(A, b)
+            return np.linalg.solve(A, b)
         except np.linalg.LinAlgError:
             raise ModelError(f"{self.coupling.where}the global dynamic stiffness is singular at some line") from None
-        U = np.empty((self.n_f, self.coupling.n, self.n_loads), complex)
-        U[:, self.c] = Uc
-        if self.o.size:
-            U[:, self.o] = self.X - self.Y @ Uc
-        return U
+
+    def rows(self, dofs) -> tuple[np.ndarray, np.ndarray]:
+        """(G, g): U[:, dofs] = G U_c + g for the global ``dofs``, G (n_f, k, n_c), g (n_f, k, n_loads) — the
+        affine map from the condensed motion to a few DOFs, so that a variant needs U there only."""
+        dofs = np.asarray(dofs, int)
+        pos_c = -np.ones(self.coupling.n, int)
+        pos_c[self.c] = np.arange(self.c.size)
+        pos_o = -np.ones(self.coupling.n, int)
+        pos_o[self.o] = np.arange(self.o.size)
+        G = np.zeros((self.n_f, dofs.size, self.c.size), complex)
+        g = np.zeros((self.n_f, dofs.size, self.n_loads), complex)
+        for k, d in enumerate(dofs):
+            if pos_c[d] >= 0:
+                G[:, k, pos_c[d]] = 1.0
+            else:
+                G[:, k], g[:, k] = -self.Y[:, pos_o[d]], self.X[:, pos_o[d]]
+        return G, g
 
 
 @dataclass

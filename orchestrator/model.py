@@ -286,24 +286,57 @@ class System:
         B[:, dofs, np.arange(len(dofs))] = 1.0
         return _solve(coupling, Dg, B, self.f_hz)
 
-    def evaluate(self, check: bool = True, condensed: Condensed | None = None) -> SystemResult:
-        """Solve the system as it is placed and tuned now. ``condensed`` (:meth:`condense`): the fixed rest
-        condensed beforehand, so only its changing components are assembled and solved (identical results)."""
-        if condensed is None:
-            coupling = self.coupling = self._coupling()  # placements may have moved
-            parts = self.parts(coupling)
-            U = coupling.solve(parts, self.f_hz, check=check)
-        else:  # only the changing components moved: their connections are checked again
-            coupling = self.coupling = condensed.coupling.moved({n: self.placements[n] for n in condensed.changing})
-            parts = self.parts(coupling)
-            stale = self._stale(condensed)
-            if stale:
-                raise ModelError(f"{self.spec.path}: the condensation is stale: fixed component(s) {stale} changed "
-                                 "since it was made")
-            if check:
-                coupling.check_regular(coupling.assemble(parts)[0], self.f_hz)
-            U = condensed.solve({n: parts[n] for n in condensed.changing})
+    def evaluate(self, check: bool = True) -> SystemResult:
+        """Solve the system as it is placed and tuned now (many variants of a few components:
+        :meth:`condense` and :meth:`evaluate_moves`)."""
+        coupling = self.coupling = self._coupling()  # placements may have moved
+        parts = self.parts(coupling)
+        U = coupling.solve(parts, self.f_hz, check=check)
         return self._result(coupling, Response(coupling, self.f_hz, [ld.name for ld in self.spec.loads], U, parts))
+
+    def evaluate_moves(self, condensed: Condensed, moves: list[dict]) -> tuple[np.ndarray, np.ndarray | None]:
+        """The results of :meth:`evaluate` for many placements of ``condensed``'s changing components, the
+        rest of the system as it is now: ``moves`` [{component: Placement}] → the power into the receiver
+        per path and DOF (P, n_f, n_paths, 6, n_loads) [W] and, with NTFs, the target pressures
+        (P, n_f, n_targets, n_loads) [Pa] (else None). Every move's connections are checked as in
+        :meth:`evaluate`; the model's placements are left alone.
+
+        A move costs the rotation of the changing components, the condensed solve and the receiver's
+        force and motion alone: with the receiver fixed, U_r = G U_c + g (:meth:`Condensed.rows`) and
+        F_r = D′_r U_r + T′_r = (D′_r G) U_c + (D′_r g + T′_r) (Eq 5.1), mapped once per condensation;
+        power ½ Re(F_r · (iω U_r)*) = ½ ω Im(F_r · U_r*) (Eq 5.3)."""
+        stale = self._stale(condensed)
+        if stale:
+            raise ModelError(f"{self.spec.path}: the condensation is stale: fixed component(s) {stale} changed "
+                             "since it was made")
+        rec, cpl = self.spec.receiver, condensed.coupling
+        w = (2 * np.pi * self.f_hz)[:, None, None]
+        fixed_rec = rec not in condensed.changing
+        if fixed_rec:
+            hit = condensed.__dict__.get("_receiver_map")
+            if hit is None:
+                G, g = condensed.rows(cpl.maps[rec])
+                D_r, T_r = self.parts(cpl)[rec]
+                hit = condensed._receiver_map = (G, g, D_r @ G, D_r @ g + T_r)
+            G, g, H, h = hit
+        H_ntf = self.ntf_lines()
+        power, pressure = [], []
+        for mv in moves:
+            c = cpl.moved({n: mv[n] for n in condensed.changing})
+            parts = {n: c.to_global(n, *self._local[n]) for n in condensed.changing}
+            if fixed_rec:
+                Uc = condensed.solve_changing(parts)
+                U_r, F = G @ Uc + g, H @ Uc + h
+            else:
+                D_r, T_r = parts[rec]
+                U_r = condensed.solve(parts)[:, cpl.maps[rec], :]
+                F = D_r @ U_r + T_r
+            P = 0.5 * w * (F.imag * U_r.real - F.real * U_r.imag)
+            power.append(P.reshape(P.shape[0], -1, 6, P.shape[-1]))
+            if H_ntf is not None:  # the receiver's forces in its own axes, those of its NTFs
+                Tr = c.transform(rec)
+                pressure.append(H_ntf @ (F if Tr is None else Tr @ F))
+        return np.array(power), (np.array(pressure) if H_ntf is not None else None)
 
     def is_current(self, condensed: Condensed) -> bool:
         """Whether ``condensed`` was made from the fixed components' present data (the same D, T arrays)

@@ -89,13 +89,15 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
     base = dict(model.placements)
     tuned = {c for pt in points for (c, p) in pt if p not in PLACEMENT_PARAMS}
     before = {c: model.components[c].tunable_parameters() for c in tuned}
-    tot, path, dof, pressure = [], [], [], []
+    dof, pressure = [], []
     condensed = {}  # the rest of the system condensed onto the DOFs of the components a point changes
     fast = [c for c in before if hasattr(model.components[c], "prepare_variants")]
     try:
         for c in fast:  # e.g. a reduced bushing whose rubber varies: diagonalised once per line
             model.components[c].prepare_variants(model.f_hz)
-        for pt in points:
+        i = 0
+        while i < len(points):
+            pt = points[i]
             model.placements = dict(base)
             by_component = {}
             for (comp, param), v in pt.items():
@@ -108,14 +110,23 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
             if condense and changing and len(changing) < len(model.components):
                 if changing not in condensed or not model.is_current(condensed[changing]):
                     condensed[changing] = model.condense(changing)
+                run = max(1, _placement_run(points, i, changing))  # a run of moves of the same components
+                power, p = model.evaluate_moves(condensed[changing],
+                                                [_moves(base, points[k], changing) for k in range(i, i + run)])
+                dof.extend(power)
+                if p is not None:
+                    pressure.extend(p)
+                i += run
+                continue
             for comp, values in by_component.items():
                 placement = {p: v for p, v in values.items() if p in PLACEMENT_PARAMS}
                 if placement:
                     model.set_parameters(comp, placement)
-            res = model.evaluate(check=False, condensed=condensed.get(changing))
-            tot.append(res.power_total), path.append(res.power_path), dof.append(res.power_dof)
+            res = model.evaluate(check=False)
+            dof.append(res.power_dof)
             if res.ntf is not None:
                 pressure.append(res.target_pressure()[0])
+            i += 1
     finally:  # leave the model as it was: placements, the varied components' parameters, direct solves
         model.placements = base
         for c in fast:
@@ -126,9 +137,28 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
                 model.refresh([c])
             elif c in fast:
                 model.refresh([c])  # its D(ω) as the direct solve gives it, as before the points
-    out = {"power_total": np.array(tot), "power_path": np.array(path), "power_dof": np.array(dof)}
+    dof = np.array(dof) if dof else np.zeros((0, len(model.f_hz), len(model.paths), 6, len(model.spec.loads)))
+    out = {"power_total": dof.sum(axis=(2, 3)), "power_path": dof.sum(axis=3), "power_dof": dof}
     if pressure:
         out["target_pressure"] = np.array(pressure)
+    return out
+
+
+def _placement_run(points, i, changing) -> int:
+    """How many points from ``i`` on only move (placements, no tunables) exactly the components ``changing``."""
+    k = i
+    while (k < len(points) and all(p in PLACEMENT_PARAMS for _, p in points[k])
+           and tuple(sorted({c for c, _ in points[k]})) == changing):
+        k += 1
+    return k - i
+
+
+def _moves(base: dict, point: dict, changing) -> dict:
+    """{component: Placement} of each of ``changing``: the base placement with the point's placement values."""
+    out = {c: base[c] for c in changing}
+    for (comp, param), v in point.items():
+        if param in PLACEMENT_PARAMS:
+            out[comp] = out[comp].with_(param, float(v))
     return out
 
 

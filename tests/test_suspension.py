@@ -202,7 +202,7 @@ def test_condensed_re_evaluation_equals_the_full_solve(model):
         cond = model.condense(["bushing2"])
         model.set_parameters("car", {"loss_scale": 0.7})
         with pytest.raises(ModelError, match="stale: fixed component.*car"):
-            model.evaluate(check=False, condensed=cond)
+            model.evaluate_moves(cond, [{"bushing2": model.placements["bushing2"]}])
     finally:
         model.ntf = None
         model.set_parameters("car", {"loss_scale": 1.0})
