@@ -317,16 +317,18 @@ class System:
             if hit is None:
                 G, g = condensed.rows(cpl.maps[rec])
                 D_r, T_r = self.parts(cpl)[rec]
-                hit = condensed._receiver_map = (G, g, D_r @ G, D_r @ g + T_r)
-            G, g, H, h = hit
+                hit = condensed._receiver_map = (np.concatenate([G, D_r @ G], axis=1),
+                                                 np.concatenate([g, D_r @ g + T_r], axis=1))
+            GH, gh = hit  # [U_r; F_r] = [G; D′_r G] U_c + [g; D′_r g + T′_r]
+            nr = GH.shape[1] // 2
         H_ntf = self.ntf_lines()
         power, pressure = [], []
         for mv in moves:
             c = cpl.moved({n: mv[n] for n in condensed.changing})
             parts = {n: c.to_global(n, *self._local[n]) for n in condensed.changing}
             if fixed_rec:
-                Uc = condensed.solve_changing(parts)
-                U_r, F = G @ Uc + g, H @ Uc + h
+                UF = GH @ condensed.solve_changing(parts) + gh
+                U_r, F = UF[:, :nr], UF[:, nr:]
             else:
                 D_r, T_r = parts[rec]
                 U_r = condensed.solve(parts)[:, cpl.maps[rec], :]
