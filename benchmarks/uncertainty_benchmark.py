@@ -3,12 +3,13 @@ local processes, Latin hypercube), with the four bushing angles the orientation 
 mounting tolerance) and the rubber of both bushings: G0 ±15 % (its static modulus) and the loss factor
 (``loss_scale``) ±20 %, the batch variation of the issue — eight parameters.
 
-Target: ≤ 120 s in-process; through the parts' FMUs ≤ 2 × that. Through FMUs every rubber change makes the
-bushing FMU recompute its D on every line (an FMU has no per-variant shortcut), so that run uses a
-twentieth of the samples and its time per sample is compared. The angles alone are also run both ways
-(same samples), whose uncertainty.csv must be identical. Prints the times and ratios measured in this run;
-results in benchmarks/results/uncertainty.txt. The parts come from the disk cache (``UCI_CACHE``) when
-present.
+Target: ≤ 120 s in-process; through the parts' FMUs ≤ 2 × that. Every rubber change makes a bushing FMU
+give its D on every line again; with ``rubber_variants`` (which the sweep switches on) it does so from
+per-line spectra cached in the FMU. The native FMUs run all the samples; the pythonfmu FMUs, whose every
+line costs a call into Python, a twentieth of them, compared per sample with the same count in-process.
+The angles alone are also run both ways (pythonfmu, same samples), whose uncertainty.csv must be
+identical. Prints the times and ratios measured in this run; results in benchmarks/results/uncertainty.txt.
+The parts come from the disk cache (``UCI_CACHE``) when present.
 
     python benchmarks/uncertainty_benchmark.py [--samples 10000]
 """
@@ -20,7 +21,10 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from report import report  # benchmarks/, the script's own folder
+
+sys.path.insert(0, str(Path(__file__).parent))
+from regression import compare  # noqa: E402
+from report import report  # noqa: E402  (benchmarks/, the script's own folder)
 
 ANGLES = ["bushing1.angle_x=uniform(-3,3)", "bushing1.angle_y=uniform(-3,3)",
           "bushing2.angle_y=uniform(87,93)", "bushing2.angle_z=uniform(-3,3)"]
@@ -50,9 +54,12 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", "suspension", "--out", f"{tmp}/warm",
                         "--no-progress"], capture_output=True, check=True)  # the parts into the cache
-        subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--system", "suspension", "--out",
-                        f"{tmp}/fmus", "--no-progress"], capture_output=True, check=True)
+        for kind, flag in (("fmus", []), ("native", ["--native"])):
+            subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--system", "suspension", *flag,
+                            "--out", f"{tmp}/{kind}", "--no-progress"], capture_output=True, check=True)
         t_all, out_all = _run(_spec(n, ANGLES + RUBBER), f"{tmp}/all")
+        t_all_native, _ = _run(_spec(n, ANGLES + RUBBER), f"{tmp}/all_native", f"{tmp}/native")
+        rel, col = compare(Path(f"{tmp}/all_native/uncertainty.csv"), Path(f"{tmp}/all/uncertainty.csv"))
         t_all_fmu, _ = _run(_spec(n_fmu, ANGLES + RUBBER), f"{tmp}/all_fmu", f"{tmp}/fmus")
         t_small, _ = _run(_spec(n_fmu, ANGLES + RUBBER), f"{tmp}/all_small")
         t_ang, _ = _run(_spec(n, ANGLES), f"{tmp}/ang")
@@ -61,7 +68,9 @@ def main() -> None:
     lines = [f"Monte Carlo on the shipped suspension, 500 lines x 2 loads, Latin hypercube, 2 cores:",
              f"  {n} samples of eight parameters (four angles; G0 and eta of both bushings), end to end: "
              f"{t_all:7.1f} s  (target {TARGET_S:.0f} s: {t_all / TARGET_S:.2f} of it)",
-             f"  {n_fmu} samples of the same, in-process {t_small:6.1f} s, through the parts' FMUs (pythonfmu) "
+             f"  the same through the parts' native FMUs: {t_all_native:7.1f} s: FMU / in-process "
+             f"{t_all_native / t_all:.2f} (target <= 2); uncertainty.csv within {rel:.1e} of a column's largest value",
+             f"  {n_fmu} samples of the same, in-process {t_small:6.1f} s, through the parts' pythonfmu FMUs "
              f"{t_all_fmu:6.1f} s: FMU / in-process {t_all_fmu / t_small:.1f} (target <= 2)",
              f"  {n} samples of the four angles only: in-process {t_ang:6.1f} s, through FMUs {t_ang_fmu:6.1f} s: "
              f"FMU / in-process {t_ang_fmu / t_ang:.2f}; uncertainty.csv identical: {same}",

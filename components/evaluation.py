@@ -20,6 +20,8 @@ BUSHING_MAPS = {
     "n1x": ((0, 4, 6, 10), (1, 1, 1, 1)),  # (t_x, φ_y)
     "n1y": ((1, 3, 7, 9), (1, -1, 1, -1)),  # (t_y, −φ_x): the x problem turned by +90° about z
 }
+_BUSHING_BLOCKS = [(np.array(idx)[:, None], np.array(idx)[None, :], np.outer(sign, sign).astype(float))
+                   for idx, sign in (BUSHING_MAPS[k] for k in ("n0", "n1x", "n1y"))]
 RUBBER_PARAMETERS = {"constant_loss": ("G", "eta", "bulk", "rho"),
                      "fractional_zener": ("G0", "Ginf", "tau", "alpha", "bulk", "rho"),
                      "tabulated": ("bulk", "rho")}
@@ -172,6 +174,43 @@ def bushing_harmonic(mu1, mu2, G, m):
     Auu = m["uu_dev"] - mu2 * m["uu_mass"] + m["uu_vol"] / mu1
     D = G * (Aqq - Aqu @ np.linalg.solve(Auu, Aqu.T))
     return 0.5 * (D + D.T)
+
+
+def bushing_spectrum(m, bulk, rho, f_hz):
+    """One harmonic diagonalised per line for fixed K and ρ, for many shear moduli on the same lines:
+    with c = ω²ρ/K, B = V − c M and Φ the eigenvectors of the pencil (B_uu, A_uu) of each line (A = A_dev,
+    Φᵀ A_uu Φ = I, Φᵀ B_uu Φ = Λ): (A_qq (4, 4), B_qq (n_f, 4, 4), P = A_qu Φ, Q = B_qu Φ (n_f, 4, r), Λ (n_f, r))
+    for :func:`bushing_spectral_harmonic`."""
+    c = (2 * np.pi * np.atleast_1d(np.asarray(f_hz, float))) ** 2 * rho / bulk  # μ₁μ₂ per line
+    L = np.linalg.cholesky(m["uu_dev"])
+    Li = np.linalg.inv(L)  # A_uu = L Lᵀ: the pencil becomes a standard one, L⁻¹ B L⁻ᵀ
+    Vt, Mt = Li @ m["uu_vol"] @ Li.T, Li @ m["uu_mass"] @ Li.T
+    ck = c[:, None, None]
+    lam, Y = np.linalg.eigh(Vt[None] - ck * Mt[None])
+    Phi = Li.T[None] @ Y
+    return (m["qq_dev"], m["qq_vol"][None] - ck * m["qq_mass"][None], m["qu_dev"][None] @ Phi,
+            (m["qu_vol"][None] - ck * m["qu_mass"][None]) @ Phi, lam)
+
+
+def bushing_spectral_harmonic(spectrum, G, bulk):
+    """D_h (n_f, 4, 4) of one harmonic at the shear moduli G (n_f,) from its :func:`bushing_spectrum`:
+    D_h = G A_qq + K B_qq − K X (μ₁ I + Λ)⁻¹ Xᵀ, X = μ₁ P + Q, μ₁ = G/K — what :func:`bushing_harmonic` gives,
+    as a sum instead of an r × r solve."""
+    A_qq, B_qq, P, Q, lam = spectrum
+    G = np.asarray(G, complex)
+    mu1 = G / bulk
+    X = mu1[:, None, None] * P + Q
+    Dh = G[:, None, None] * A_qq[None] + bulk * (B_qq - (X / (mu1[:, None] + lam)[:, None, :]) @ X.transpose(0, 2, 1))
+    return 0.5 * (Dh + Dh.transpose(0, 2, 1))
+
+
+def bushing_assemble(D0, D1):
+    """The 12 × 12 D (n_f, 12, 12) from the harmonics' D_h (n_f, 4, 4): the n = 0 block carries (t_z, φ_z),
+    the n = 1 block enters twice, (t_x, φ_y) and, turned by 90° about z, (t_y, −φ_x)."""
+    D = np.zeros((len(D0), 12, 12), complex)
+    for (rows, cols, sign), Dh in zip(_BUSHING_BLOCKS, (D0, D1, D1)):
+        D[:, rows, cols] = sign * Dh
+    return D
 
 
 def bushing_line(G, bulk, rho, f_hz, harmonics):

@@ -236,6 +236,20 @@ class FMUComponent:
                 raise InputError(f"FMU {self.path}: parameter {name} = {value!r} was refused{why}")
             pending = [(name, value) for name, value, _ in refused]
 
+    def prepare_variants(self, f_hz=None) -> None:
+        """Many rubbers on the same lines follow (a sweep of a bushing's rubber): a bushing FMU's
+        ``rubber_variants`` on — per-line spectra instead of a solve per line, equal to it to ~1e-12. Other
+        FMUs: nothing. :meth:`end_variants` switches it off."""
+        self._variants(True)
+
+    def end_variants(self) -> None:
+        self._variants(False)
+
+    def _variants(self, on: bool) -> None:
+        v = self.vars.get(V.RUBBER_VARIANTS)
+        if v is not None and v.type == "Boolean" and v.causality == "parameter":
+            self.fmu.setBoolean([v.valueReference], [on])
+
     def _set_one(self, name: str, value) -> str | None:
         """Set one tunable parameter; None if the FMU took it, else why not (": reason" or " (it is …)")."""
         v = self.vars[name]

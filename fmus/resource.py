@@ -85,6 +85,7 @@ def records(component) -> tuple[dict, list]:
         rec["f_table"], rec["D_re"], rec["D_im"] = c.f_table, c.D_table.real, c.D_table.imag
         if c.T_table is not None:
             rec["T_re"], rec["T_im"] = c.T_table.real, c.T_table.imag
-    variables = V.table(n, [(m["name"], m["ref_point"], m["axes"]) for m in meta], loads, tunables, f_range)
+    variables = V.table(n, [(m["name"], m["ref_point"], m["axes"]) for m in meta], loads, tunables, f_range,
+                        variants=rec["kind"] == "bushing")
     rec["variables"] = json.dumps([asdict(v) for v in variables])
     return rec, variables

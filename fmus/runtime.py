@@ -26,6 +26,7 @@ RESOURCE = "component.res"
 F64, I64, TEXT = 1, 2, 3
 _HEAD = struct.Struct("<32sII4QQ")
 REDUCED_ARRAYS = ("S_bb", "Se_bb", "W_bb", "Se_bi", "W_bi", "omega2", "Se_ii")
+SPECTRA_KEPT = 4096  # a bushing's per-line spectra in rubber_variants mode (~5.5 kB each), then kept anew
 BUSHING_MATRICES = ("qq_dev", "qq_mass", "qq_vol", "qu_dev", "qu_mass", "qu_vol", "uu_dev", "uu_mass", "uu_vol")
 
 
@@ -100,6 +101,7 @@ class Model:
             self.table = tuple(res["rubber_table"]) if "rubber_table" in res else None
             self.domain = tuple(float(x) for x in res["domain"])
             self.harmonics = {h: {k: res[f"h{h}_{k}"] for k in BUSHING_MATRICES} for h in (0, 1)}
+            self.variants, self._spectra = False, {}
         elif self.kind == "table":
             self.f_table = res["f_table"]
             self.D_table = res["D_re"] + 1j * res["D_im"]
@@ -127,6 +129,29 @@ class Model:
             for k in ("Se_bb", "Se_bi", "Se_ii"):
                 self.arrays[k] = value * self.base[k] if value != 1.0 else self.base[k]
         return None
+
+    def set_variants(self, on: bool):
+        """A bushing's ``rubber_variants``: per-line spectra (cached, for the current K and ρ) instead of the
+        direct solve; off frees them."""
+        self.variants = bool(on)
+        self._spectra = {}
+
+    def _spectrum(self, f, G, bulk, rho):
+        """The line's spectra of both harmonics (None: its direct solve, where the two differ by more than
+        1e-9 of the line's largest entry — the sum cancels terms of order K to order G)."""
+        key = (float(f), float(bulk), float(rho))
+        if key not in self._spectra:
+            if len(self._spectra) >= SPECTRA_KEPT:
+                self._spectra = {}
+            spec = tuple(evaluation.bushing_spectrum(self.harmonics[h], bulk, rho, [f]) for h in (0, 1))
+            fast = self._assemble(spec, G, bulk)
+            ref = evaluation.bushing_line(G, bulk, rho, f, self.harmonics)
+            self._spectra[key] = spec if np.abs(fast - ref).max() <= 1e-9 * np.abs(ref).max() else None
+        return self._spectra[key]
+
+    @staticmethod
+    def _assemble(spec, G, bulk):
+        return evaluation.bushing_assemble(*(evaluation.bushing_spectral_harmonic(s, [G], bulk) for s in spec))[0]
 
     def set_load(self, k: int):
         if not 1 <= k <= len(self.load_names):
@@ -159,6 +184,9 @@ class Model:
                                         self.domain)
         if why is not None:
             raise ValueError(f"at {f:g} Hz the rubber is outside the reduced bushing's validated range ({why})")
+        spec = self._spectrum(f, G, values["bulk"], values["rho"]) if self.variants else None
+        if spec is not None:
+            return self._assemble(spec, G, values["bulk"]), np.zeros(12, complex)
         return evaluation.bushing_line(G, values["bulk"], values["rho"], f, self.harmonics), np.zeros(12, complex)
 
 
@@ -215,6 +243,7 @@ class ComponentSlave(Fmi2Slave):
         self.vr_frequency, self.vr_echo = index["frequency"], index["frequency_echo"]
         self.vr_status, self.vr_load = index["status_message"], index["load_case"]
         self.vr_time = index["time_is_frequency"]
+        self.vr_variants = index.get("rubber_variants")  # a bushing's
         self._tunable = {index[k]: k for k in self.model.tunables}
         self._sD = slice(index["D_re[1,1]"], index["D_re[1,1]"] + 2 * n * n)
         self._sT = slice(index["T_re[1]"], index["T_re[1]"] + 2 * n)
@@ -249,6 +278,10 @@ class ComponentSlave(Fmi2Slave):
                 return
             self._vals[vr] = float(value)
             self._report("")
+            self._key = None
+        elif vr == self.vr_variants and vr is not None:
+            self.model.set_variants(bool(value))
+            self._bool[vr] = bool(value)
             self._key = None
         elif vr == self.vr_load:
             why = self.model.set_load(int(value))

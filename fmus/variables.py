@@ -10,7 +10,8 @@ Order (value references from 0):
 
     frequency, frequency_echo, time_is_frequency, status_message, n_interfaces, n_loads, load_case,
     frequency_min, frequency_max, <tunables>, D_re…, D_im…, T_re…, T_im…, u_re…, u_im…, F_re…, F_im…,
-    per interface k: interface_name[k], interface_ref[k,1..3], interface_axes[k,1..3,1..3]; load_name[k]…
+    per interface k: interface_name[k], interface_ref[k,1..3], interface_axes[k,1..3,1..3]; load_name[k]…;
+    rubber_variants (a bushing's Boolean, last)
 """
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ FREQUENCY_ECHO = "frequency_echo"
 TIME_IS_FREQUENCY = "time_is_frequency"
 STATUS = "status_message"
 LOAD_CASE = "load_case"
+RUBBER_VARIANTS = "rubber_variants"  # a bushing's: per-line spectra for many rubbers on the same lines
 N_LOADS = "n_loads"
 N_INTERFACES = "n_interfaces"
 FREQUENCY_MIN, FREQUENCY_MAX = "frequency_min", "frequency_max"
@@ -115,10 +117,10 @@ def _stiffness_unit(i: int, j: int) -> str:
         (i % 6 >= 3, j % 6 >= 3)]
 
 
-def table(n: int, interfaces, loads, tunables: dict, f_range) -> list[Var]:
+def table(n: int, interfaces, loads, tunables: dict, f_range, variants: bool = False) -> list[Var]:
     """The FMU's variables in value-reference order (module docstring). ``interfaces``: [(name, ref (3,),
     axes (3, 3))]; ``loads``: load-case names; ``tunables``: {name: start value}; ``f_range``: the declared
-    validity (Hz)."""
+    validity (Hz); ``variants``: a bushing's :data:`RUBBER_VARIANTS` switch, last."""
     dof = "DOF order per interface [ux, uy, uz, rx, ry, rz], interface axes"
     out = "output", "continuous"
     v = [Var(FREQUENCY, "Real", "input", "continuous", float(f_range[0]), "Hz",
@@ -171,4 +173,11 @@ def table(n: int, interfaces, loads, tunables: dict, f_range) -> list[Var]:
     for k, name in enumerate(loads):
         v.append(Var(load_name(k), "String", "parameter", "fixed", str(name), None,
                      f"name of internal load case {k + 1} (load_case = {k + 1})"))
+    if variants:
+        v.append(Var(RUBBER_VARIANTS, "Boolean", "parameter", "tunable", False, None,
+                     "true while many rubbers (rubber.* shear parameters, loss_scale) are evaluated on the same lines: "
+                     "each line's harmonics are diagonalised once for the current bulk modulus and density (up to "
+                     "4096 lines kept), so a further shear modulus costs a sum instead of an r x r solve; equal to "
+                     "the direct solve to ~1e-12 (each line is checked against it, and keeps the direct solve where "
+                     "they differ by more than 1e-9); false: the direct solve per line"))
     return v

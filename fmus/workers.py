@@ -86,6 +86,12 @@ def _serve(path: str, parameters: dict, conn, parent_pid: int | None = None) -> 
             elif op == "set":
                 comp.set_parameters(arg)
                 conn.send(("ok", comp.tunable_parameters()))
+            elif op == "variants":
+                if arg:
+                    comp.prepare_variants()
+                else:
+                    comp.end_variants()
+                conn.send(("ok", None))
             elif op == "close":
                 conn.send(("ok", None))
                 break
@@ -172,6 +178,17 @@ class RemoteFMU:
         self._ensure()
         self._conn.send(("set", dict(values)))
         self._tunable = self._reply()
+
+    def prepare_variants(self, f_hz=None) -> None:
+        """:meth:`fmus.loader.FMUComponent.prepare_variants` in the worker."""
+        self._ensure()
+        self._conn.send(("variants", True))
+        self._reply()
+
+    def end_variants(self) -> None:
+        if self._proc is not None:
+            self._conn.send(("variants", False))
+            self._reply()
 
     def close(self) -> None:
         if self._proc is None:

@@ -444,6 +444,68 @@ def test_bushing_fmu_with_tunable_rubber(tmp_path):
     assert res["order_free"]  # … but taken with a higher G∞, whichever comes first
 
 
+VARIANTS_FMU_SCRIPT = """
+import json, sys
+import numpy as np
+from fmus.loader import FMUComponent
+paths, f, trials = json.loads(sys.argv[1]), np.array(json.loads(sys.argv[2])), json.loads(sys.argv[3])
+out = {}
+for kind, path in paths.items():
+    c = FMUComponent(path, checks="error")
+    p0 = c.tunable_parameters()
+    direct = c.dynamic_stiffness(f)[0]
+    c.prepare_variants(f)
+    fast = []
+    for t in trials:
+        c.set_parameters(dict(p0, **t))
+        fast.append(c.dynamic_stiffness(f)[0])
+    c.end_variants()
+    c.set_parameters(p0)
+    again = c.dynamic_stiffness(f)[0]
+    out[kind] = dict(fast=[[D.real.tolist(), D.imag.tolist()] for D in fast], same=bool(np.array_equal(again, direct)))
+    c.close()
+print("RESULT " + json.dumps(out), flush=True)
+"""
+
+
+def test_bushing_fmus_take_rubber_variants_from_per_line_spectra(fe_and_reduced, tmp_path):
+    """Both FMU kinds with ``rubber_variants`` on (what a sweep over a bushing's rubber switches on) give the
+    direct solve's D to 1e-10 of each line's largest entry for random G0, G∞, loss_scale and a new bulk
+    modulus (new spectra) — from their per-line spectra (not bit-equal to the direct solve, so in use) —
+    and, switched off, the direct solve bit for bit again."""
+    import json
+
+    from fmus.build import build_fmu
+    from fmu_process import run_script
+
+    _, rb = fe_and_reduced
+    p0 = rb.tunable_parameters()
+    f = [0.0, 1.0, 37.0, 250.0, 999.0, 2000.0]
+    rng = np.random.default_rng(5)
+    trials = []
+    for _ in range(3):
+        g = rng.uniform(0.7, 1.3)
+        trials.append({"rubber.G0": p0["rubber.G0"] * g, "rubber.Ginf": p0["rubber.Ginf"] * g * rng.uniform(0.9, 1.1),
+                       "loss_scale": rng.uniform(0.7, 1.3)})
+    trials.append({"rubber.bulk": 1.1 * p0["rubber.bulk"], "rubber.rho": 0.95 * p0["rubber.rho"]})
+    refs = []
+    try:
+        for t in trials:
+            rb.set_parameters(dict(p0, **t))
+            refs.append(rb.dynamic_stiffness(f)[0])
+    finally:
+        rb.set_parameters(p0)
+    paths = {k: str(build_fmu(rb, tmp_path / k, "bushing_v", native=k == "native")) for k in ("python", "native")}
+    res = run_script(VARIANTS_FMU_SCRIPT, json.dumps(paths), json.dumps(f), json.dumps(trials))
+    for kind, r in res.items():
+        assert r["same"], kind
+        for D, ref in zip(r["fast"], refs):
+            D = np.array(D[0]) + 1j * np.array(D[1])
+            err = (np.abs(D - ref).max(axis=(1, 2)) / np.abs(ref).max(axis=(1, 2))).max()
+            assert err <= 1e-10, (kind, err)
+            assert not np.array_equal(D, ref), kind  # the spectra, not the direct solve
+
+
 def test_degenerate_wall_is_refused_before_meshing(tmp_path):
     """A 0.1 µm rubber wall would need ~4e7 section elements (it once exhausted 24 GB): refused at once,
     naming the wall, the element count and the limit; nothing written."""

@@ -227,57 +227,27 @@ class ReducedBushing:
 
 
 class SpectralLines:
-    """The reduced bushing's harmonics diagonalised per line for fixed K and ρ (module docstring):
-    :meth:`stiffness` gives the 12 × 12 D(ω) of every line for any shear modulus G(ω)."""
+    """The reduced bushing's harmonics diagonalised per line for fixed K and ρ (module docstring;
+    :func:`components.evaluation.bushing_spectrum`): :meth:`stiffness` gives the 12 × 12 D(ω) of every line
+    for any shear modulus G(ω)."""
 
     def __init__(self, harmonics: dict, bulk: float, rho: float, f_hz):
         self.f_hz = np.array(f_hz, float)
         self.bulk, self.rho = float(bulk), float(rho)
-        c = (2 * np.pi * self.f_hz) ** 2 * rho / bulk  # μ₁μ₂ = ω²ρ/K per line
         self.parts = {}
-        for n, m in harmonics.items():
-            L = np.linalg.cholesky(m["uu_dev"])
-            Li = np.linalg.inv(L)  # A_uu = L Lᵀ: the pencil becomes a standard one, L⁻¹ B L⁻ᵀ
-            Vt, Mt = Li @ m["uu_vol"] @ Li.T, Li @ m["uu_mass"] @ Li.T
-            lam, P, Q = [], [], []
-            for k in range(0, len(c), 256):  # in blocks of lines: the (lines, r, r) eigenvectors stay small
-                ck = c[k:k + 256, None, None]
-                lam_k, Y = np.linalg.eigh(Vt[None] - ck * Mt[None])
-                Phi = Li.T[None] @ Y  # Φᵀ A Φ = I, Φᵀ B Φ = Λ
-                lam.append(lam_k)
-                P.append((m["qu_dev"][None] @ Phi).astype(complex))
-                Q.append(((m["qu_vol"][None] - ck * m["qu_mass"][None]) @ Phi).astype(complex))
-            self.parts[n] = (m["qq_dev"], m["qq_vol"][None] - c[:, None, None] * m["qq_mass"][None],
-                             np.concatenate(P), np.concatenate(Q), np.concatenate(lam))
-        self._maps = []
-        for key in ("n0", "n1x", "n1y"):
-            idx, sign = evaluation.BUSHING_MAPS[key]
-            s = np.asarray(sign, float)
-            self._maps.append((1 if key == "n0" else 0, np.array(idx)[:, None], np.array(idx)[None, :],
-                               s[:, None] * s[None, :]))
+        for n, m in harmonics.items():  # in blocks of lines: the (lines, r, r) eigenvectors stay small
+            blocks = [evaluation.bushing_spectrum(m, bulk, rho, self.f_hz[k:k + 256])
+                      for k in range(0, len(self.f_hz), 256)]
+            self.parts[n] = (m["qq_dev"], *(np.concatenate([b[i] for b in blocks]) for i in range(1, 5)))
 
     def matches(self, f_hz, bulk, rho) -> bool:
         return (bulk == self.bulk and rho == self.rho and f_hz.shape == self.f_hz.shape
                 and np.array_equal(f_hz, self.f_hz))
 
-    def harmonic(self, n: int, G) -> np.ndarray:
-        """D_h (n_f, n_q, n_q) of harmonic n for the shear modulus G (n_f,)."""
-        A_qq, B_qq, P, Q, lam = self.parts[n]
-        K = self.bulk
-        mu1 = G / K
-        X = mu1[:, None, None] * P + Q
-        Dh = G[:, None, None] * A_qq[None] + K * (B_qq - (X / (mu1[:, None] + lam)[:, None, :]) @ X.transpose(0, 2, 1))
-        return 0.5 * (Dh + Dh.transpose(0, 2, 1))
-
     def stiffness(self, G) -> np.ndarray:
-        """The 12 × 12 D (n_f, 12, 12) of every line (the assembly of :func:`components.evaluation.bushing_line`;
-        the three blocks touch disjoint DOFs)."""
-        G = np.asarray(G, complex)
-        D = np.zeros((len(G), 12, 12), complex)
-        Dh = (self.harmonic(1, G), self.harmonic(0, G))
-        for which, rows, cols, sign in self._maps:
-            D[:, rows, cols] = sign * Dh[which]
-        return D
+        """The 12 × 12 D (n_f, 12, 12) of every line."""
+        return evaluation.bushing_assemble(*(evaluation.bushing_spectral_harmonic(self.parts[n], G, self.bulk)
+                                             for n in (0, 1)))
 
 
 def declared_domain(material: Rubber, f_max: float, rubber_range: dict | None = None) -> tuple:

@@ -29,6 +29,8 @@ static cplx cdiv(cplx a, cplx b) { /* Smith's algorithm, as numpy */
 static cplx rdivc(double a, cplx b) { return cdiv(C(a, 0.0), b); }
 static double cabs_(cplx z) { return hypot(z.re, z.im); }
 
+static void variants_free(UciComponent *c);
+
 static const char *BUSHING_MATRICES[9] = {"qq_dev", "qq_mass", "qq_vol", "qu_dev", "qu_mass", "qu_vol",
                                           "uu_dev", "uu_mass", "uu_vol"};
 /* harmonic coordinates -> 12 x 12 bushing DOFs (inner 0-5, outer 6-11) */
@@ -360,7 +362,7 @@ int uci_component_init(UciComponent *c, const UciResource *res, char *msg) {
                 if (!(c->h[h][k] = f64(res, name, want, msg))) return 1;
             }
         }
-        work = (size_t)rmax * rmax + 8 * (size_t)rmax + 64;
+        work = (size_t)rmax * rmax + 8 * (size_t)rmax + 64; /* also 2 r^2 + r doubles for a line's spectrum */
     } else {
         const UciRecord *rf = find(res, "f_table");
         if (!rf) return snprintf(msg, UCI_MSG, "component resource: f_table missing"), 1;
@@ -385,6 +387,7 @@ void uci_component_free(UciComponent *c) {
     free(c->tun_values);
     free(c->Se_bb), free(c->Se_bi), free(c->Se_ii);
     free(c->work);
+    variants_free(c);
     memset(c, 0, sizeof(*c));
 }
 
@@ -514,6 +517,289 @@ static void bushing_harmonic(const UciComponent *c, int h, cplx mu1, cplx mu2, c
         for (int j = 0; j < 4; j++) Dh[i * 4 + j] = cscale(cadd(D[i * 4 + j], D[j * 4 + i]), 0.5);
 }
 
+/* -- rubber variants: the harmonics diagonalised per line (components/evaluation.py bushing_spectrum) -------- */
+
+/* eigen-decomposition of a real symmetric n x n matrix: V (row-major) holds A on entry and the orthonormal
+   eigenvectors (columns) on return, w the eigenvalues (unsorted), e n doubles of work; A = V diag(w) V^T.
+   Householder reduction to tridiagonal form and the implicit QL method (EISPACK tred2/tql2, as in the
+   public-domain JAMA library). Returns 1 if an eigenvalue did not converge in 60 iterations. */
+static int symmetric_eigen(double *V, int n, double *d, double *e) {
+    for (int j = 0; j < n; j++) d[j] = V[(n - 1) * n + j];
+    for (int i = n - 1; i > 0; i--) {
+        double scale = 0.0, h = 0.0;
+        for (int k = 0; k < i; k++) scale += fabs(d[k]);
+        if (scale == 0.0) {
+            e[i] = d[i - 1];
+            for (int j = 0; j < i; j++) {
+                d[j] = V[(i - 1) * n + j];
+                V[i * n + j] = 0.0;
+                V[j * n + i] = 0.0;
+            }
+        } else {
+            for (int k = 0; k < i; k++) {
+                d[k] /= scale;
+                h += d[k] * d[k];
+            }
+            double f = d[i - 1], g = sqrt(h);
+            if (f > 0) g = -g;
+            e[i] = scale * g;
+            h -= f * g;
+            d[i - 1] = f - g;
+            for (int j = 0; j < i; j++) e[j] = 0.0;
+            for (int j = 0; j < i; j++) {
+                f = d[j];
+                V[j * n + i] = f;
+                g = e[j] + V[j * n + j] * f;
+                for (int k = j + 1; k <= i - 1; k++) {
+                    g += V[k * n + j] * d[k];
+                    e[k] += V[k * n + j] * f;
+                }
+                e[j] = g;
+            }
+            f = 0.0;
+            for (int j = 0; j < i; j++) {
+                e[j] /= h;
+                f += e[j] * d[j];
+            }
+            double hh = f / (h + h);
+            for (int j = 0; j < i; j++) e[j] -= hh * d[j];
+            for (int j = 0; j < i; j++) {
+                f = d[j], g = e[j];
+                for (int k = j; k <= i - 1; k++) V[k * n + j] -= f * e[k] + g * d[k];
+                d[j] = V[(i - 1) * n + j];
+                V[i * n + j] = 0.0;
+            }
+        }
+        d[i] = h;
+    }
+    for (int i = 0; i < n - 1; i++) { /* accumulate the transformations */
+        V[(n - 1) * n + i] = V[i * n + i];
+        V[i * n + i] = 1.0;
+        double h = d[i + 1];
+        if (h != 0.0) {
+            for (int k = 0; k <= i; k++) d[k] = V[k * n + i + 1] / h;
+            for (int j = 0; j <= i; j++) {
+                double g = 0.0;
+                for (int k = 0; k <= i; k++) g += V[k * n + i + 1] * V[k * n + j];
+                for (int k = 0; k <= i; k++) V[k * n + j] -= g * d[k];
+            }
+        }
+        for (int k = 0; k <= i; k++) V[k * n + i + 1] = 0.0;
+    }
+    for (int j = 0; j < n; j++) {
+        d[j] = V[(n - 1) * n + j];
+        V[(n - 1) * n + j] = 0.0;
+    }
+    V[(n - 1) * n + n - 1] = 1.0;
+    e[0] = 0.0;
+    /* implicit QL on the tridiagonal (d, e) */
+    for (int i = 1; i < n; i++) e[i - 1] = e[i];
+    e[n - 1] = 0.0;
+    double f = 0.0, tst1 = 0.0, eps = 2.220446049250313e-16;
+    for (int l = 0; l < n; l++) {
+        tst1 = fmax(tst1, fabs(d[l]) + fabs(e[l]));
+        int m = l;
+        while (m < n && fabs(e[m]) > eps * tst1) m++;
+        if (m > l) {
+            int iter = 0;
+            do {
+                if (++iter > 60) return 1;
+                double g = d[l], p = (d[l + 1] - g) / (2.0 * e[l]), r = hypot(p, 1.0);
+                if (p < 0) r = -r;
+                d[l] = e[l] / (p + r);
+                d[l + 1] = e[l] * (p + r);
+                double dl1 = d[l + 1], h = g - d[l];
+                for (int i = l + 2; i < n; i++) d[i] -= h;
+                f += h;
+                p = d[m];
+                double c = 1.0, c2 = 1.0, c3 = 1.0, el1 = e[l + 1], s = 0.0, s2 = 0.0;
+                for (int i = m - 1; i >= l; i--) {
+                    c3 = c2, c2 = c, s2 = s;
+                    g = c * e[i];
+                    h = c * p;
+                    r = hypot(p, e[i]);
+                    e[i + 1] = s * r;
+                    s = e[i] / r;
+                    c = p / r;
+                    p = c * d[i] - s * g;
+                    d[i + 1] = h + s * (c * g + s * d[i]);
+                    for (int k = 0; k < n; k++) {
+                        h = V[k * n + i + 1];
+                        V[k * n + i + 1] = s * V[k * n + i] + c * h;
+                        V[k * n + i] = c * V[k * n + i] - s * h;
+                    }
+                }
+                p = -s * s2 * c3 * el1 * e[l] / dl1;
+                e[l] = s * p;
+                d[l] = c * p;
+            } while (fabs(e[l]) > eps * tst1);
+        }
+        d[l] += f;
+        e[l] = 0.0;
+    }
+    return 0;
+}
+
+static size_t spectrum_size(const UciComponent *c) { return 32 + 9 * (size_t)(c->r[0] + c->r[1]); }
+
+static void variants_free(UciComponent *c) {
+    for (int h = 0; h < 2; h++) free(c->Li[h]), free(c->Vt[h]), free(c->Mt[h]), c->Li[h] = c->Vt[h] = c->Mt[h] = NULL;
+    free(c->cache_f), free(c->cache_data), free(c->cache_ok);
+    c->cache_f = c->cache_data = NULL, c->cache_ok = NULL;
+    c->n_cached = c->last = 0;
+}
+
+/* A_uu = L L^T (dev, positive definite), Li = L^-1, Vt = Li V Li^T, Mt = Li M Li^T: the standard form of the
+   pencil of every line */
+static int variants_prepare(UciComponent *c, char *msg) {
+    for (int h = 0; h < 2; h++) {
+        int r = c->r[h];
+        const double *A = c->h[h][6];
+        double *L = (double *)calloc((size_t)r * r, sizeof(double)), *Li = (double *)calloc((size_t)r * r, sizeof(double));
+        double *X = (double *)malloc((size_t)r * r * sizeof(double));
+        c->Li[h] = Li, c->Vt[h] = (double *)malloc((size_t)r * r * sizeof(double)), c->Mt[h] = (double *)malloc((size_t)r * r * sizeof(double));
+        if (!L || !Li || !X || !c->Vt[h] || !c->Mt[h]) return free(L), free(X), snprintf(msg, UCI_MSG, "out of memory"), 1;
+        for (int j = 0; j < r; j++) { /* Cholesky */
+            double d = A[j * r + j];
+            for (int k = 0; k < j; k++) d -= L[j * r + k] * L[j * r + k];
+            if (!(d > 0)) return free(L), free(X), snprintf(msg, UCI_MSG, "harmonic %d: A_uu is not positive definite", h), 1;
+            L[j * r + j] = sqrt(d);
+            for (int i = j + 1; i < r; i++) {
+                double v = A[i * r + j];
+                for (int k = 0; k < j; k++) v -= L[i * r + k] * L[j * r + k];
+                L[i * r + j] = v / L[j * r + j];
+            }
+        }
+        for (int j = 0; j < r; j++) /* Li = L^-1, column by column (lower triangular) */
+            for (int i = j; i < r; i++) {
+                double v = i == j ? 1.0 : 0.0;
+                for (int k = j; k < i; k++) v -= L[i * r + k] * Li[k * r + j];
+                Li[i * r + j] = v / L[i * r + i];
+            }
+        for (int m = 0; m < 2; m++) { /* Vt (from uu_vol, record 8), Mt (uu_mass, record 7) */
+            const double *B = c->h[h][m == 0 ? 8 : 7];
+            double *out = m == 0 ? c->Vt[h] : c->Mt[h];
+            for (int i = 0; i < r; i++) /* X = Li B */
+                for (int j = 0; j < r; j++) {
+                    double v = 0.0;
+                    for (int k = 0; k <= i; k++) v += Li[i * r + k] * B[k * r + j];
+                    X[i * r + j] = v;
+                }
+            for (int i = 0; i < r; i++) /* out = X Li^T */
+                for (int j = 0; j < r; j++) {
+                    double v = 0.0;
+                    for (int k = 0; k <= j; k++) v += X[i * r + k] * Li[j * r + k];
+                    out[i * r + j] = v;
+                }
+        }
+        free(L), free(X);
+    }
+    c->cache_f = (double *)malloc(UCI_CACHE_LINES * sizeof(double));
+    c->cache_ok = (int *)malloc(UCI_CACHE_LINES * sizeof(int));
+    c->cache_data = (double *)malloc(UCI_CACHE_LINES * spectrum_size(c) * sizeof(double));
+    if (!c->cache_f || !c->cache_ok || !c->cache_data) return snprintf(msg, UCI_MSG, "out of memory"), 1;
+    c->n_cached = c->last = 0;
+    return 0;
+}
+
+int uci_set_variants(UciComponent *c, int on, char *msg) {
+    if (c->kind != UCI_BUSHING) return snprintf(msg, UCI_MSG, "rubber_variants: not a bushing"), 1;
+    if (!on) {
+        variants_free(c);
+        c->variants = 0;
+        return 0;
+    }
+    if (!c->variants) {
+        if (variants_prepare(c, msg)) return variants_free(c), 1;
+        c->variants = 1;
+    }
+    return 0;
+}
+
+/* one line's spectrum for c2 = w^2 rho / K into out: per harmonic B_qq (16), P (4 r), Q (4 r), lambda (r);
+   1 if the eigensolver failed */
+static int line_spectrum(UciComponent *c, double c2, double *out) {
+    for (int h = 0; h < 2; h++) {
+        int r = c->r[h];
+        const double *const *M = c->h[h];
+        double *Bqq = out, *P = out + 16, *Q = P + 4 * r, *lam = Q + 4 * r;
+        double *Y = (double *)c->work, *Phi = Y + (size_t)r * r, *e = Phi + (size_t)r * r; /* 2 r^2 + r doubles */
+        for (int i = 0; i < r * r; i++) Y[i] = c->Vt[h][i] - c2 * c->Mt[h][i];
+        if (symmetric_eigen(Y, r, lam, e)) return 1;
+        const double *Li = c->Li[h];
+        for (int i = 0; i < r; i++) /* Phi = Li^T Y */
+            for (int k = 0; k < r; k++) {
+                double v = 0.0;
+                for (int j = i; j < r; j++) v += Li[j * r + i] * Y[j * r + k];
+                Phi[i * r + k] = v;
+            }
+        for (int i = 0; i < 16; i++) Bqq[i] = M[2][i] - c2 * M[1][i];
+        for (int i = 0; i < 4; i++)
+            for (int k = 0; k < r; k++) {
+                double p = 0.0, q = 0.0;
+                for (int j = 0; j < r; j++) {
+                    p += M[3][i * r + j] * Phi[j * r + k];
+                    q += (M[5][i * r + j] - c2 * M[4][i * r + j]) * Phi[j * r + k];
+                }
+                P[i * r + k] = p, Q[i * r + k] = q;
+            }
+        out = lam + r;
+    }
+    return 0;
+}
+
+/* D_h = G A_qq + K B_qq - K X (mu1 I + Lambda)^-1 X^T, X = mu1 P + Q (evaluation.bushing_spectral_harmonic) */
+static void spectral_harmonic(const UciComponent *c, int h, const double *spec, cplx G, double bulk, cplx *Dh) {
+    int r = c->r[h];
+    const double *Aqq = c->h[h][0], *Bqq = spec, *P = spec + 16, *Q = P + 4 * r, *lam = Q + 4 * r;
+    cplx mu1 = cscale(G, 1.0 / bulk), *X = c->work, *wk = X + 4 * (size_t)r;
+    for (int k = 0; k < r; k++) wk[k] = rdivc(1.0, C(mu1.re + lam[k], mu1.im));
+    for (int i = 0; i < 4 * r; i++) X[i] = C(mu1.re * P[i] + Q[i], mu1.im * P[i]);
+    for (int i = 0; i < 4; i++)
+        for (int j = i; j < 4; j++) {
+            cplx acc = C(0.0, 0.0);
+            for (int k = 0; k < r; k++) acc = cadd(acc, cmul(cmul(X[i * r + k], wk[k]), X[j * r + k]));
+            cplx d = cadd(cscale(G, Aqq[i * 4 + j]), cscale(csub(C(Bqq[i * 4 + j], 0.0), acc), bulk));
+            cplx e = cadd(cscale(G, Aqq[j * 4 + i]), cscale(csub(C(Bqq[j * 4 + i], 0.0), acc), bulk));
+            Dh[i * 4 + j] = Dh[j * 4 + i] = cscale(cadd(d, e), 0.5);
+        }
+}
+
+/* the cached spectrum of line f (made, and checked against the direct solve, on first use); NULL: direct */
+static const double *cached_spectrum(UciComponent *c, double f, double bulk, double rho, cplx mu1, cplx mu2, cplx G) {
+    if (bulk != c->cache_bulk || rho != c->cache_rho || c->n_cached == UCI_CACHE_LINES) {
+        c->n_cached = c->last = 0;
+        c->cache_bulk = bulk, c->cache_rho = rho;
+    }
+    size_t size = spectrum_size(c);
+    int hit = -1;
+    if (c->last + 1 < c->n_cached && c->cache_f[c->last + 1] == f) hit = c->last + 1; /* a sweep, line after line */
+    for (int k = 0; hit < 0 && k < c->n_cached; k++)
+        if (c->cache_f[k] == f) hit = k;
+    if (hit < 0) {
+        hit = c->n_cached++;
+        double *spec = c->cache_data + (size_t)hit * size;
+        int failed = line_spectrum(c, pow(2 * PI * f, 2) * rho / bulk, spec);
+        /* its terms of order K cancel to order G: checked against the direct solve at this line */
+        cplx a[16], b[16];
+        double err = failed ? INFINITY : 0.0, ref = 0.0;
+        const double *sp = spec;
+        for (int h = 0; h < 2 && !failed; h++) {
+            bushing_harmonic(c, h, mu1, mu2, G, c->work, a);
+            spectral_harmonic(c, h, sp, G, bulk, b);
+            for (int i = 0; i < 16; i++) {
+                err = fmax(err, cabs_(csub(a[i], b[i])));
+                ref = fmax(ref, cabs_(a[i]));
+            }
+            sp += 16 + 9 * c->r[h];
+        }
+        c->cache_f[hit] = f;
+        c->cache_ok[hit] = err <= 1e-9 * ref;
+    }
+    c->last = hit;
+    return c->cache_ok[hit] ? c->cache_data + (size_t)hit * size : NULL;
+}
+
 static int bushing_line(UciComponent *c, double f, cplx *D, cplx *T, char *msg) {
     double v[6];
     for (int j = 0; j < RUBBER_COUNT[c->rubber]; j++) v[j] = rubber_value(c, j);
@@ -528,8 +814,14 @@ static int bushing_line(UciComponent *c, double f, cplx *D, cplx *T, char *msg) 
     if (outside_domain(mu1, mu2, c->domain, why))
         return snprintf(msg, UCI_MSG, "at %g Hz the rubber is outside the reduced bushing's validated range (%s)", f, why), 1;
     cplx D0[16], D1[16];
-    bushing_harmonic(c, 0, mu1, mu2, G, c->work, D0);
-    bushing_harmonic(c, 1, mu1, mu2, G, c->work, D1);
+    const double *spec = c->variants ? cached_spectrum(c, f, bulk, rho, mu1, mu2, G) : NULL;
+    if (spec) {
+        spectral_harmonic(c, 0, spec, G, bulk, D0);
+        spectral_harmonic(c, 1, spec + 16 + 9 * c->r[0], G, bulk, D1);
+    } else {
+        bushing_harmonic(c, 0, mu1, mu2, G, c->work, D0);
+        bushing_harmonic(c, 1, mu1, mu2, G, c->work, D1);
+    }
     for (int i = 0; i < 144; i++) D[i] = C(0.0, 0.0);
     for (int b = 0; b < 3; b++) {
         const cplx *Dh = b == 0 ? D0 : D1;

@@ -57,9 +57,17 @@ typedef struct {
     /* table */
     int nf;
     const double *f_table, *D_re, *D_im, *T_re, *T_im;
+    /* bushing, rubber variants (uci_set_variants): per-line spectra for the current bulk modulus and density */
+    int variants, n_cached, last;
+    double cache_bulk, cache_rho;
+    double *Li[2], *Vt[2], *Mt[2]; /* per harmonic, r x r, made on first use */
+    double *cache_f, *cache_data;  /* UCI_CACHE_LINES lines: frequency; per harmonic B_qq, P, Q, lambda */
+    int *cache_ok;                 /* 1: the line's spectrum is used, 0: its direct solve (the check failed) */
     /* work space */
     cplx *work;
 } UciComponent;
+
+#define UCI_CACHE_LINES 4096 /* spectra kept (~5.5 kB each for the shipped bushings); then the cache starts again */
 
 int uci_resource_load(UciResource *res, const char *path, char *msg);
 void uci_resource_free(UciResource *res);
@@ -69,6 +77,10 @@ void uci_component_free(UciComponent *c);
 /* 0: taken; otherwise refused with the reason in msg (nothing changes) */
 int uci_set_tunable(UciComponent *c, int k, double value, char *msg);
 int uci_set_load(UciComponent *c, int one_based, char *msg);
+/* bushing: 1 = many rubber variants on the same lines follow: each line's harmonics are diagonalised once
+   (for the current bulk modulus and density) and a further shear modulus costs a sum instead of an r x r solve;
+   0 = the direct solve (and the cache is freed). 0 ok, 1 not a bushing. */
+int uci_set_variants(UciComponent *c, int on, char *msg);
 /* one frequency line: D (n*n, row-major) and T (n); 0 ok, otherwise msg says why */
 int uci_line(UciComponent *c, double f, cplx *D, cplx *T, char *msg);
 

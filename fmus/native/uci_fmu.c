@@ -3,7 +3,8 @@
  * Variables and value references follow fmus/variables.py (the model description is written from the same
  * table): frequency, frequency_echo, time_is_frequency, status_message, n_interfaces, n_loads, load_case,
  * frequency_min, frequency_max, the tunable parameters, D_re, D_im, T_re, T_im, u_re, u_im, F_re, F_im, then
- * per interface its name, reference point and axes, then the load-case names. Outputs are computed lazily
+ * per interface its name, reference point and axes, then the load-case names, then (a bushing) the Boolean
+ * rubber_variants (uci_set_variants: per-line spectra for many rubbers on the same lines). Outputs are computed lazily
  * when read and cached on the frequency; with time_is_frequency the communication time is the frequency. A
  * refused parameter value is logged, reported in status_message and not taken (fmi2Warning); a line that
  * cannot be computed (outside a table or the validated rubber range) gives NaN outputs and a message.
@@ -23,7 +24,7 @@ typedef struct {
     fmi2CallbackLogger logger;
     fmi2ComponentEnvironment env;
     char *name;
-    int n, nt, nvr, vr_tun, vr_D, vr_T, vr_U, vr_F, vr_I, vr_L;
+    int n, nt, nvr, vr_tun, vr_D, vr_T, vr_U, vr_F, vr_I, vr_L, vr_V; /* vr_V: rubber_variants (bushings), else -1 */
     double *real; /* every Real variable by value reference (others unused) */
     int load_case, time_is_frequency, initialized, warned_range;
     double start_time, key;
@@ -176,6 +177,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     s->vr_I = s->vr_F + 2 * n;
     s->vr_L = s->vr_I + 13 * s->c.n_if;
     s->nvr = s->vr_L + s->c.n_loads;
+    s->vr_V = s->c.kind == UCI_BUSHING ? s->nvr++ : -1;
     s->real = (double *)calloc(s->nvr, sizeof(double));
     s->D = (cplx *)calloc(n * n, sizeof(cplx));
     s->T = (cplx *)calloc(n, sizeof(cplx));
@@ -228,6 +230,10 @@ fmi2Status fmi2Reset(fmi2Component c) {
     Instance *s = (Instance *)c;
     s->initialized = 0;
     s->dirty = 1;
+    if (s->vr_V >= 0) {
+        char msg[UCI_MSG];
+        uci_set_variants(&s->c, 0, msg);
+    }
     return fmi2OK;
 }
 
@@ -313,11 +319,11 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
     Instance *s = (Instance *)c;
     for (size_t k = 0; k < nvr; k++) {
-        if (vr[k] != VR_TIME) {
+        if (vr[k] != VR_TIME && (s->vr_V < 0 || vr[k] != (fmi2ValueReference)s->vr_V)) {
             logf_(s, fmi2Error, "logStatusError", "value reference %u is not a Boolean variable", vr[k]);
             return fmi2Error;
         }
-        value[k] = s->time_is_frequency;
+        value[k] = vr[k] == VR_TIME ? s->time_is_frequency : s->c.variants;
     }
     return fmi2OK;
 }
@@ -325,6 +331,15 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
     Instance *s = (Instance *)c;
     for (size_t k = 0; k < nvr; k++) {
+        if (s->vr_V >= 0 && vr[k] == (fmi2ValueReference)s->vr_V) {
+            char msg[UCI_MSG];
+            if (uci_set_variants(&s->c, value[k] != fmi2False, msg)) {
+                report(s, msg);
+                return fmi2Warning;
+            }
+            s->dirty = 1;
+            continue;
+        }
         if (vr[k] != VR_TIME) {
             logf_(s, fmi2Error, "logStatusError", "value reference %u is not a Boolean variable", vr[k]);
             return fmi2Error;
