@@ -30,7 +30,7 @@ array([-19.14,   0.  ])
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -88,6 +88,15 @@ def projection(c, p) -> np.ndarray:
     return np.real(np.asarray(c) * np.conj(p)) / np.maximum(np.abs(p), 1e-300)
 
 
+def unique_targets(targets) -> list:
+    """``targets`` as a list, refused if one is named twice."""
+    targets = list(targets)
+    twice = sorted({t for t in targets if targets.count(t) > 1})
+    if twice:
+        raise InputError(f"targets {twice} named twice")
+    return targets
+
+
 @dataclass
 class NoiseTransferFunctions:
     """p/F of the receiver's interface DOFs to named targets, tabulated on frequency.
@@ -106,6 +115,7 @@ class NoiseTransferFunctions:
     interfaces: list[str]
     H: np.ndarray
     source: str = ""
+    whole: "NoiseTransferFunctions | None" = field(default=None, repr=False, compare=False)  # of a selection
 
     def __post_init__(self):
         self.f_hz = np.atleast_1d(np.asarray(self.f_hz, float))
@@ -165,16 +175,15 @@ class NoiseTransferFunctions:
         return H
 
     def select(self, targets) -> "NoiseTransferFunctions":
-        """The table restricted to ``targets`` (each must be in it, none twice)."""
-        targets = list(targets)
-        twice = sorted({t for t in targets if targets.count(t) > 1})
-        if twice:
-            raise InputError(f"targets {twice} named twice")
-        unknown = [t for t in targets if t not in self.targets]
+        """The table restricted to ``targets``, each one in the whole table (a selection selects again from
+        all of it)."""
+        whole = self.whole or self
+        targets = unique_targets(targets)
+        unknown = [t for t in targets if t not in whole.targets]
         if unknown:
-            raise InputError(f"{self.source or 'NTF table'}: no target(s) {unknown} (it has {self.targets})")
-        idx = [self.targets.index(t) for t in targets]
-        return NoiseTransferFunctions(self.f_hz, targets, self.interfaces, self.H[:, idx], self.source)
+            raise InputError(f"{whole.source or 'NTF table'}: no target(s) {unknown} (it has {whole.targets})")
+        idx = [whole.targets.index(t) for t in targets]
+        return NoiseTransferFunctions(whole.f_hz, targets, whole.interfaces, whole.H[:, idx], whole.source, whole)
 
 
 # -- blocked forces ---------------------------------------------------------------------------------------

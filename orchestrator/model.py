@@ -470,7 +470,6 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
         from .system import select_targets
 
         select_targets(spec.components, spec.receiver, list(targets), f"{spec.path}: --targets")
-        spec.targets = list(targets)
     from .registry import model_ntf
     from .system import ModelNTF
 

@@ -102,7 +102,6 @@ class SystemSpec:
     loads: list[LoadSpec]
     receiver: str
     strict: bool = False  # non-reciprocal / active component data: an error instead of a warning
-    targets: list[str] | None = None  # the receiver's NTF targets to evaluate (None: all of them)
 
 
 from components.contract import NAME_RE, NAME_RULE  # noqa: E402  (the one rule, shared with the NTF targets)
@@ -339,17 +338,21 @@ def load_system(system: str) -> SystemSpec:
             raise InputError(f"{where}: targets = {targets!r}: expected a non-empty array of target names")
         select_targets(comps, receiver, targets, where)
     return SystemSpec(str(raw.get("name", os.path.basename(path)[:-5])), path, freqs, comps, conns, loads, receiver,
-                      strict, targets)
+                      strict)
 
 
 def select_targets(comps: dict, receiver: str, targets: list, where: str) -> None:
     """Restrict the receiver's NTFs to ``targets`` (the system file's ``targets``, ``uci run --targets``):
-    valid names, none twice, each one the receiver's."""
+    valid names, none twice, each one the receiver's — from all of its NTFs (a table's or its model's), so
+    ``--targets`` may name one the system file's ``targets`` left out."""
+    from components.tpa import unique_targets
+
     for t in targets:
         check_name(t, "target", where)
-    twice = sorted({t for t in targets if targets.count(t) > 1})
-    if twice:
-        raise InputError(f"{where}: targets {twice} named twice")
+    try:
+        unique_targets(targets)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
     if comps[receiver].ntf is None:
         raise InputError(f"{where}: targets need the receiver's noise transfer functions (ntf = \"FILE\" or "
                          f"\"model\" in [components.{receiver}])")

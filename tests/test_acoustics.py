@@ -333,3 +333,13 @@ def test_uci_run_targets_selects_the_receivers_targets(tmp_path, capsys):
         assert main(["run", str(p), "--out", str(tmp_path / "bad"), "--targets", bad, "--no-progress"]) == 2
         err = capsys.readouterr().err
         assert message in err and "Traceback" not in err and not (tmp_path / "bad").exists(), err
+
+
+def test_a_freq_limit_needing_too_many_cabin_modes_is_refused_before_any_fe_work(monkeypatch):
+    """The cabin's air modes grow as f³ and the coupled body's matrices are dense in them: a freq_limit that
+    would need more than CABIN_MODES_MAX (1500 Hz: 5103 modes) is refused before the body is meshed, naming it."""
+    from components.parts import car_body
+
+    monkeypatch.setattr(car_body, "build", lambda *a, **k: pytest.fail("meshed before refusing"))
+    with pytest.raises(InputError, match=r"component 'car'.*freq_limit = 1500 Hz needs 5103 cabin air modes.*≤ 1400 Hz"):
+        car_body.make({"design": "floor_panel", "freq_limit": 1500.0}, "car")

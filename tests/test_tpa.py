@@ -227,6 +227,22 @@ def test_ntf_is_in_the_receivers_own_axes(springs):
     assert np.abs(p[:, :, 0] - expected).max() <= 1e-10 * np.abs(expected).max()
 
 
+def test_targets_option_selects_from_the_whole_ntf_table(springs):
+    """A system file that keeps only driver_ear of its NTF table: ``--targets rear`` still picks from the
+    whole table, as it does from a receiver's acoustic model."""
+    from orchestrator.model import build_system
+
+    d, ntf = springs
+    (d / "one.toml").write_text(SYSTEM.format(targets='targets = ["driver_ear"]', ntf='ntf = "ntf.csv"'))
+    m = build_system(str(d / "one.toml"), progress=False)
+    assert m.ntf.targets == ["driver_ear"]
+    m.close()
+    m = build_system(str(d / "one.toml"), progress=False, targets=["rear"])
+    assert m.ntf.targets == ["rear"]
+    assert np.array_equal(m.ntf.H, ntf.select(["rear"]).H)
+    m.close()
+
+
 @pytest.mark.parametrize("edit, match", [
     (lambda s: s.replace("{targets}", 'targets = ["driver_ear", "driver_ear"]'), "targets ['driver_ear'] named twice"),
     (lambda s: s.replace("{targets}", 'targets = ["cabin"]'), "no target(s) ['cabin']"),

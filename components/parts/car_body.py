@@ -113,6 +113,9 @@ def boxes(d: CarBodyDesign | None = None):
     return out
 
 
+CABIN_MODES_MAX = 5000  # cabin air modes the coupled body carries at most: 1400 Hz × 1.5 gives 4400
+
+
 def cabin(d: CarBodyDesign, eta: float = PARAMETERS["cabin_loss_factor"], f_max: float | None = None):
     """The cabin cavity of design ``d`` (modes to ``f_max``, default 1.5 × its freq_limit) and its targets
     {name: point}."""
@@ -122,6 +125,11 @@ def cabin(d: CarBodyDesign, eta: float = PARAMETERS["cabin_loss_factor"], f_max:
     top = Z0 - d.floor_thickness  # the panel's cabin-side face
     cav = BoxCavity((CABIN_X0, CABIN_Y0, top - CABIN_LENGTHS[2]), CABIN_LENGTHS,
                     f_max=1.5 * d.freq_limit if f_max is None else f_max, eta=eta)
+    if cav.n_modes > CABIN_MODES_MAX:  # they grow as f³, and the coupled body's matrices are dense in them
+        raise InputError(f"car body design {d.name!r}: freq_limit = {cav.f_max / 1.5:g} Hz needs {cav.n_modes} cabin air "
+                         f"modes (below {cav.f_max:g} Hz), more than {CABIN_MODES_MAX}: the coupled body's dense "
+                         f"matrices would not fit in memory; give freq_limit ≤ 1400 Hz (its default "
+                         f"{d.freq_limit:g} Hz gives {BoxCavity(cav.origin, cav.lengths, f_max=1.5 * d.freq_limit).n_modes})")
     return cav, {t: (x, y, top - EAR_HEIGHT) for t, (x, y) in TARGETS_XY.items()}
 
 
@@ -157,13 +165,14 @@ def make(parameters: dict, name: str = "car"):
             raise InputError(f"parameter mesh_size = {ms!r} must be three element sizes [m] (x, y, z)")
         h = d.mesh_size if ms is None else tuple(number(v, "mesh_size") for v in ms)
         limit = d.freq_limit if p["freq_limit"] is None else float(p["freq_limit"])
+        # with a cabin: the air in cavity modes to 1.5 × the structure's mode limit (2.25 × its validity):
+        # ≤ 0.1 % truncation in p at a third of the modes' limit, ~1.5 % at the validity limit (docs/acoustics.md)
+        if d.cabin:  # (refused before any FE work if there would be too many)
+            cav, targets = cabin(d, number(p["cabin_loss_factor"], "cabin_loss_factor", positive=False), 1.5 * limit)
         sub = build(h=h, d=d, loss_factor=float(p["loss_factor"]))
         if not d.cabin:
             return reduce_uci(sub, limit, name)
         # the panel's motion as the cabin sees it, kept through the reduction, then the air coupled in
-        # cavity modes to 1.5 × the structure's mode limit (2.25 × its validity): ≤ 0.1 % truncation in p at a
-        # third of the modes' limit, ~1.5 % at the validity limit (docs/acoustics.md)
-        cav, targets = cabin(d, number(p["cabin_loss_factor"], "cabin_loss_factor", positive=False), 1.5 * limit)
         wall = cabin_coupling(sub.model, d, cav)
         sub.outputs = wall.observations()
         red = reduce_uci(sub, limit, name)

@@ -223,22 +223,24 @@ class ReducedModel:
         D, _ = self.dynamic_stiffness(f_hz)
         nb = self.n_dofs
         out = np.empty((len(f_hz), O.shape[0], nb), complex)
+        modes = self._complex_modes()
+        if modes is not None:  # A_ΛΛ = V diag(μ − ω²) Vᵀ: O_Λ q_Λ = −(O_Λ V) diag(1/(μ − ω²)) (A_ΣΛ V)ᵀ q_Σ
+            mu, _, SeV, WV = modes
+            OV = O[:, nb:] @ modes[1]
         for k, f in enumerate(f_hz):
             try:
                 Xb = np.linalg.solve(D[k], np.eye(nb))
             except np.linalg.LinAlgError:
                 raise ModelError(f"component {self.name!r}: D is singular at {f:g} Hz (a free component at 0 Hz "
                                  "has no response to a force)") from None
+            w2 = (2 * np.pi * f) ** 2
+            if modes is not None:
+                z = -((1j * SeV - w2 * WV).T @ Xb) / (mu - w2)[:, None]
+                out[k] = O[:, :nb] @ Xb + OV @ z
+                continue
             _, A_bi, A_ii = self._blocks_at(2 * np.pi * f)
             rhs = -A_bi.T @ Xb
-            modes = self._complex_modes()
-            if self.diagonal:
-                Xi = rhs / A_ii[:, None]
-            elif modes is not None:
-                mu, V = modes[:2]
-                Xi = V @ ((V.T @ rhs) / (mu - (2 * np.pi * f) ** 2)[:, None])
-            else:
-                Xi = np.linalg.solve(A_ii, rhs)
+            Xi = rhs / A_ii[:, None] if self.diagonal else np.linalg.solve(A_ii, rhs)
             out[k] = O[:, :nb] @ Xb + O[:, nb:] @ Xi
         return out
 

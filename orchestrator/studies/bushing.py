@@ -100,16 +100,17 @@ def rotated_stiffness(D, placement_deg, axis: str, angles_deg) -> np.ndarray:
     ``placement_deg`` and turned about global ``axis`` by each angle (added to that placement angle, as the
     orientation study does): D′ = Tᵀ D_ii T, T = blockdiag(Rᵀ, Rᵀ), R = rotation(angles) (thesis Eq 5.1
     per interface). ``D``: (n_f, 12, 12) in the bushing frame. Returns (n_angles, n_f, 6, 6)."""
-    from components.coupling import Placement
+    from components.coupling import Placement, rotate
 
     base = Placement(np.zeros(3), np.asarray(placement_deg, float))
     k = "xyz".index(axis)
+    D_ii, none = np.ascontiguousarray(D[:, :6, :6]), np.zeros((D.shape[0], 6, 0), complex)
     out = np.empty((len(angles_deg), D.shape[0], 6, 6), complex)
     for a, ang in enumerate(angles_deg):
         R = base.with_(f"angle_{axis}", base.angles_deg[k] + ang).R
         T = np.zeros((6, 6))
         T[:3, :3] = T[3:, 3:] = R.T
-        out[a] = np.einsum("ji,fjk,kl->fil", T, D[:, :6, :6], T)
+        out[a] = rotate(D_ii, none, T)[0]
     return out
 
 
