@@ -213,7 +213,7 @@ class Coupling:
         """Two joined UCIs must have the same global reference point."""
         ga, gb = pa.position + pa.R @ A.ref_point, pb.position + pb.R @ B.ref_point
         gap = float(np.linalg.norm(ga - gb))
-        if gap > self.tol and gap > self.tol * max(1.0, np.linalg.norm(ga), np.linalg.norm(gb)):
+        if gap > self.tol and gap > self.tol * max(1.0, np.linalg.norm(ga), np.linalg.norm(gb)):  # (norms if needed)
             raise InterfaceError(f"{self.where}{label}: reference points differ: they are {gap:.3g} m apart "
                                  f"({ga.round(6).tolist()} vs {gb.round(6).tolist()}); check the placements")
 

@@ -101,7 +101,7 @@ class Model:
             self.table = tuple(res["rubber_table"]) if "rubber_table" in res else None
             self.domain = tuple(float(x) for x in res["domain"])
             self.harmonics = {h: {k: res[f"h{h}_{k}"] for k in BUSHING_MATRICES} for h in (0, 1)}
-            self.variants, self._spectra = False, {}
+            self.variants, self._spectra, self._variants_key = False, {}, None
         elif self.kind == "table":
             self.f_table = res["f_table"]
             self.D_table = res["D_re"] + 1j * res["D_im"]
@@ -131,23 +131,34 @@ class Model:
         return None
 
     def set_variants(self, on: bool):
-        """A bushing's ``rubber_variants``: per-line spectra (cached, for the current K and ρ) instead of the
-        direct solve; off frees them."""
-        self.variants = bool(on)
-        self._spectra = {}
+        """A bushing's ``rubber_variants``: per-line spectra for the bulk modulus and density of this moment
+        (another K or ρ: the direct solve, as in process) instead of a solve per line; off frees them."""
+        values = self.rubber()
+        key = (float(values["bulk"]), float(values["rho"])) if on else None
+        if key != getattr(self, "_variants_key", None):
+            self._spectra = {}
+        self.variants, self._variants_key = bool(on), key
 
     def _spectrum(self, f, G, bulk, rho):
-        """The line's spectra of both harmonics (None: its direct solve, where the two differ by more than
-        1e-9 of the line's largest entry — the sum cancels terms of order K to order G)."""
-        key = (float(f), float(bulk), float(rho))
-        if key not in self._spectra:
+        """The line's spectra of both harmonics, or None: its direct solve — for another K or ρ than the
+        spectra's, or where the two differ by more than 1e-9 of the line's largest entry (the sum cancels
+        terms of order K to order G, so its rounding grows as K/|G|: checked at the first G of the line and
+        again at any G four times softer than those checked)."""
+        if (float(bulk), float(rho)) != self._variants_key:
+            return None
+        mu = abs(G) / bulk
+        hit = self._spectra.get(float(f))
+        if hit is None:
             if len(self._spectra) >= SPECTRA_KEPT:
                 self._spectra = {}
-            spec = tuple(evaluation.bushing_spectrum(self.harmonics[h], bulk, rho, [f]) for h in (0, 1))
-            fast = self._assemble(spec, G, bulk)
+            hit = [tuple(evaluation.bushing_spectrum(self.harmonics[h], bulk, rho, [f]) for h in (0, 1)), np.inf]
+            self._spectra[float(f)] = hit
+        if hit[0] is not None and mu < 0.25 * hit[1]:
+            fast = self._assemble(hit[0], G, bulk)
             ref = evaluation.bushing_line(G, bulk, rho, f, self.harmonics)
-            self._spectra[key] = spec if np.abs(fast - ref).max() <= 1e-9 * np.abs(ref).max() else None
-        return self._spectra[key]
+            hit[0] = hit[0] if np.abs(fast - ref).max() <= 1e-9 * np.abs(ref).max() else None
+            hit[1] = mu
+        return hit[0]
 
     @staticmethod
     def _assemble(spec, G, bulk):

@@ -176,8 +176,9 @@ def table(n: int, interfaces, loads, tunables: dict, f_range, variants: bool = F
     if variants:
         v.append(Var(RUBBER_VARIANTS, "Boolean", "parameter", "tunable", False, None,
                      "true while many rubbers (rubber.* shear parameters, loss_scale) are evaluated on the same lines: "
-                     "each line's harmonics are diagonalised once for the current bulk modulus and density (up to "
-                     "4096 lines kept), so a further shear modulus costs a sum instead of an r x r solve; equal to "
-                     "the direct solve to ~1e-12 (each line is checked against it, and keeps the direct solve where "
-                     "they differ by more than 1e-9); false: the direct solve per line"))
+                     "each line's harmonics are diagonalised once for the bulk modulus and density set when it is "
+                     "switched on (another K or rho: the direct solve; up to 4096 lines kept), so a further shear "
+                     "modulus costs a sum instead of an r x r solve; equal to the direct solve to ~1e-12 (each line "
+                     "is checked against it, again for a much softer rubber, and keeps the direct solve where they "
+                     "differ by more than 1e-9); false: the direct solve per line"))
     return v

@@ -470,9 +470,10 @@ print("RESULT " + json.dumps(out), flush=True)
 
 def test_bushing_fmus_take_rubber_variants_from_per_line_spectra(fe_and_reduced, tmp_path):
     """Both FMU kinds with ``rubber_variants`` on (what a sweep over a bushing's rubber switches on) give the
-    direct solve's D to 1e-10 of each line's largest entry for random G0, G∞, loss_scale and a new bulk
-    modulus (new spectra) — from their per-line spectra (not bit-equal to the direct solve, so in use) —
-    and, switched off, the direct solve bit for bit again."""
+    direct solve's D to 1e-10 of each line's largest entry for random G0, G∞ and loss_scale — from their
+    per-line spectra (not bit-equal to the direct solve, so in use); another bulk modulus and density than
+    those of the switching on is solved directly (the pythonfmu kind then bit for bit the in-process one);
+    switched off, the direct solve bit for bit again."""
     import json
 
     from fmus.build import build_fmu
@@ -499,11 +500,14 @@ def test_bushing_fmus_take_rubber_variants_from_per_line_spectra(fe_and_reduced,
     res = run_script(VARIANTS_FMU_SCRIPT, json.dumps(paths), json.dumps(f), json.dumps(trials))
     for kind, r in res.items():
         assert r["same"], kind
-        for D, ref in zip(r["fast"], refs):
+        for k, (D, ref) in enumerate(zip(r["fast"], refs)):
             D = np.array(D[0]) + 1j * np.array(D[1])
             err = (np.abs(D - ref).max(axis=(1, 2)) / np.abs(ref).max(axis=(1, 2))).max()
             assert err <= 1e-10, (kind, err)
-            assert not np.array_equal(D, ref), kind  # the spectra, not the direct solve
+            if k < 3:
+                assert not np.array_equal(D, ref), kind  # the spectra, not the direct solve
+            elif kind == "python":
+                assert np.array_equal(D, ref)  # another K and ρ: the direct solve
 
 
 def test_degenerate_wall_is_refused_before_meshing(tmp_path):

@@ -524,6 +524,7 @@ static void bushing_harmonic(const UciComponent *c, int h, cplx mu1, cplx mu2, c
    Householder reduction to tridiagonal form and the implicit QL method (EISPACK tred2/tql2, as in the
    public-domain JAMA library). Returns 1 if an eigenvalue did not converge in 60 iterations. */
 static int symmetric_eigen(double *V, int n, double *d, double *e) {
+    if (n <= 0) return 0;
     for (int j = 0; j < n; j++) d[j] = V[(n - 1) * n + j];
     for (int i = n - 1; i > 0; i--) {
         double scale = 0.0, h = 0.0;
@@ -644,8 +645,8 @@ static size_t spectrum_size(const UciComponent *c) { return 32 + 9 * (size_t)(c-
 
 static void variants_free(UciComponent *c) {
     for (int h = 0; h < 2; h++) free(c->Li[h]), free(c->Vt[h]), free(c->Mt[h]), c->Li[h] = c->Vt[h] = c->Mt[h] = NULL;
-    free(c->cache_f), free(c->cache_data), free(c->cache_ok);
-    c->cache_f = c->cache_data = NULL, c->cache_ok = NULL;
+    free(c->cache_f), free(c->cache_data), free(c->cache_ok), free(c->cache_mu);
+    c->cache_f = c->cache_data = c->cache_mu = NULL, c->cache_ok = NULL;
     c->n_cached = c->last = 0;
 }
 
@@ -696,9 +697,13 @@ static int variants_prepare(UciComponent *c, char *msg) {
     }
     c->cache_f = (double *)malloc(UCI_CACHE_LINES * sizeof(double));
     c->cache_ok = (int *)malloc(UCI_CACHE_LINES * sizeof(int));
+    c->cache_mu = (double *)malloc(UCI_CACHE_LINES * sizeof(double));
     c->cache_data = (double *)malloc(UCI_CACHE_LINES * spectrum_size(c) * sizeof(double));
-    if (!c->cache_f || !c->cache_ok || !c->cache_data) return snprintf(msg, UCI_MSG, "out of memory"), 1;
+    if (!c->cache_f || !c->cache_ok || !c->cache_mu || !c->cache_data) return snprintf(msg, UCI_MSG, "out of memory"), 1;
     c->n_cached = c->last = 0;
+    double v[6]; /* the spectra are for the bulk modulus and density of this moment */
+    for (int j = 0; j < RUBBER_COUNT[c->rubber]; j++) v[j] = rubber_value(c, j);
+    c->cache_bulk = v[RUBBER_COUNT[c->rubber] - 2], c->cache_rho = v[RUBBER_COUNT[c->rubber] - 1];
     return 0;
 }
 
@@ -712,7 +717,12 @@ int uci_set_variants(UciComponent *c, int on, char *msg) {
     if (!c->variants) {
         if (variants_prepare(c, msg)) return variants_free(c), 1;
         c->variants = 1;
+        return 0;
     }
+    double v[6]; /* on again: the spectra are for the bulk modulus and density of this moment */
+    for (int j = 0; j < RUBBER_COUNT[c->rubber]; j++) v[j] = rubber_value(c, j);
+    double bulk = v[RUBBER_COUNT[c->rubber] - 2], rho = v[RUBBER_COUNT[c->rubber] - 1];
+    if (bulk != c->cache_bulk || rho != c->cache_rho) c->n_cached = c->last = 0, c->cache_bulk = bulk, c->cache_rho = rho;
     return 0;
 }
 
@@ -765,36 +775,44 @@ static void spectral_harmonic(const UciComponent *c, int h, const double *spec, 
         }
 }
 
-/* the cached spectrum of line f (made, and checked against the direct solve, on first use); NULL: direct */
-static const double *cached_spectrum(UciComponent *c, double f, double bulk, double rho, cplx mu1, cplx mu2, cplx G) {
-    if (bulk != c->cache_bulk || rho != c->cache_rho || c->n_cached == UCI_CACHE_LINES) {
-        c->n_cached = c->last = 0;
-        c->cache_bulk = bulk, c->cache_rho = rho;
+/* the spectra's terms of order K cancel to order G, so their rounding grows as K/|G|: the line's spectrum against
+   its direct solve at this G, kept if within 1e-9 of the largest entry */
+static int spectrum_checks(UciComponent *c, const double *spec, double bulk, cplx mu1, cplx mu2, cplx G) {
+    cplx a[16], b[16];
+    double err = 0.0, ref = 0.0;
+    for (int h = 0; h < 2; h++) {
+        bushing_harmonic(c, h, mu1, mu2, G, c->work, a);
+        spectral_harmonic(c, h, spec, G, bulk, b);
+        for (int i = 0; i < 16; i++) {
+            err = fmax(err, cabs_(csub(a[i], b[i])));
+            ref = fmax(ref, cabs_(a[i]));
+        }
+        spec += 16 + 9 * c->r[h];
     }
+    return err <= 1e-9 * ref;
+}
+
+/* line f's spectrum (made on first use, for the K and rho of uci_set_variants), checked against the direct
+   solve at the first G and again at any G four times softer than those checked; NULL: the direct solve */
+static const double *cached_spectrum(UciComponent *c, double f, double bulk, double rho, cplx mu1, cplx mu2, cplx G) {
+    if (bulk != c->cache_bulk || rho != c->cache_rho) return NULL; /* other K or rho: as in process, direct */
+    if (c->n_cached == UCI_CACHE_LINES) c->n_cached = c->last = 0;  /* a longer grid: start again */
     size_t size = spectrum_size(c);
     int hit = -1;
     if (c->last + 1 < c->n_cached && c->cache_f[c->last + 1] == f) hit = c->last + 1; /* a sweep, line after line */
     for (int k = 0; hit < 0 && k < c->n_cached; k++)
         if (c->cache_f[k] == f) hit = k;
+    double a1 = cabs_(mu1);
     if (hit < 0) {
         hit = c->n_cached++;
         double *spec = c->cache_data + (size_t)hit * size;
-        int failed = line_spectrum(c, pow(2 * PI * f, 2) * rho / bulk, spec);
-        /* its terms of order K cancel to order G: checked against the direct solve at this line */
-        cplx a[16], b[16];
-        double err = failed ? INFINITY : 0.0, ref = 0.0;
-        const double *sp = spec;
-        for (int h = 0; h < 2 && !failed; h++) {
-            bushing_harmonic(c, h, mu1, mu2, G, c->work, a);
-            spectral_harmonic(c, h, sp, G, bulk, b);
-            for (int i = 0; i < 16; i++) {
-                err = fmax(err, cabs_(csub(a[i], b[i])));
-                ref = fmax(ref, cabs_(a[i]));
-            }
-            sp += 16 + 9 * c->r[h];
-        }
         c->cache_f[hit] = f;
-        c->cache_ok[hit] = err <= 1e-9 * ref;
+        c->cache_ok[hit] = !line_spectrum(c, pow(2 * PI * f, 2) * rho / bulk, spec) &&
+                           spectrum_checks(c, spec, bulk, mu1, mu2, G);
+        c->cache_mu[hit] = a1;
+    } else if (c->cache_ok[hit] && a1 < 0.25 * c->cache_mu[hit]) {
+        c->cache_ok[hit] = spectrum_checks(c, c->cache_data + (size_t)hit * size, bulk, mu1, mu2, G);
+        c->cache_mu[hit] = a1;
     }
     c->last = hit;
     return c->cache_ok[hit] ? c->cache_data + (size_t)hit * size : NULL;

@@ -63,6 +63,7 @@ typedef struct {
     double *Li[2], *Vt[2], *Mt[2]; /* per harmonic, r x r, made on first use */
     double *cache_f, *cache_data;  /* UCI_CACHE_LINES lines: frequency; per harmonic B_qq, P, Q, lambda */
     int *cache_ok;                 /* 1: the line's spectrum is used, 0: its direct solve (the check failed) */
+    double *cache_mu;              /* the smallest |mu1| = |G|/K at which the line's spectrum was checked */
     /* work space */
     cplx *work;
 } UciComponent;
@@ -78,8 +79,8 @@ void uci_component_free(UciComponent *c);
 int uci_set_tunable(UciComponent *c, int k, double value, char *msg);
 int uci_set_load(UciComponent *c, int one_based, char *msg);
 /* bushing: 1 = many rubber variants on the same lines follow: each line's harmonics are diagonalised once
-   (for the current bulk modulus and density) and a further shear modulus costs a sum instead of an r x r solve;
-   0 = the direct solve (and the cache is freed). 0 ok, 1 not a bushing. */
+   for the bulk modulus and density of this moment (another K or rho: the direct solve) and a further shear
+   modulus costs a sum instead of an r x r solve; 0 = the direct solve (and the cache is freed). 0 ok. */
 int uci_set_variants(UciComponent *c, int on, char *msg);
 /* one frequency line: D (n*n, row-major) and T (n); 0 ok, otherwise msg says why */
 int uci_line(UciComponent *c, double f, cplx *D, cplx *T, char *msg);

@@ -330,12 +330,13 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
     Instance *s = (Instance *)c;
+    fmi2Status status = fmi2OK;
     for (size_t k = 0; k < nvr; k++) {
         if (s->vr_V >= 0 && vr[k] == (fmi2ValueReference)s->vr_V) {
             char msg[UCI_MSG];
             if (uci_set_variants(&s->c, value[k] != fmi2False, msg)) {
                 report(s, msg);
-                return fmi2Warning;
+                status = fmi2Warning;
             }
             s->dirty = 1;
             continue;
@@ -346,7 +347,7 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
         }
         s->time_is_frequency = value[k] != fmi2False;
     }
-    return fmi2OK;
+    return status;
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
@@ -356,7 +357,7 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
         if (r == VR_STATUS) value[k] = s->status;
         else if (r >= (fmi2ValueReference)s->vr_I && r < (fmi2ValueReference)s->vr_L && (r - s->vr_I) % 13 == 0)
             value[k] = s->c.iface_names[(r - s->vr_I) / 13];
-        else if (r >= (fmi2ValueReference)s->vr_L && r < (fmi2ValueReference)s->nvr)
+        else if (r >= (fmi2ValueReference)s->vr_L && r < (fmi2ValueReference)(s->vr_L + s->c.n_loads))
             value[k] = s->c.load_names[r - s->vr_L];
         else {
             logf_(s, fmi2Error, "logStatusError", "value reference %u is not a String variable", r);
