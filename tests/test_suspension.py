@@ -318,7 +318,7 @@ def test_loss_sensitivity_points_scale_the_receiver_damping(model, tmp_path):
 
 
 @pytest.mark.parametrize("kind", ["pythonfmu", "native"])
-def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind):
+def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind, monkeypatch):
     """Build the four FMUs, run the same system through them (each FMU in its own worker process): the
     pythonfmu kind runs the in-process kernels (bit for bit), the native C within round-off (the bushings'
     condensation cancels a penalty term ~1e3 larger than its result, so 1e-12 on D becomes ~1e-10 here)."""
@@ -332,14 +332,19 @@ def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind):
     assert sorted(os.listdir(fmus)) == ["arm.fmu", "bushing1.fmu", "bushing2.fmu", "car.fmu"]
     tol = 0.0 if kind == "pythonfmu" else 1e-9
     import glob
-    import tempfile
 
-    unpacked = set(glob.glob(os.path.join(tempfile.gettempdir(), "uci_fmu_*")))
+    # the FMU worker processes (and the study's) unpack into a folder of this test alone: other tests may run
+    # at the same time in another process
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    monkeypatch.setenv("TMPDIR", str(scratch))
+    unpacked = set(glob.glob(os.path.join(scratch, "uci_fmu_*")))
     m2 = build_system(str(system_file), progress=False, fmu_dir=str(fmus))
     try:
         assert all(type(c).__name__ == "RemoteFMU" for c in m2.components.values())
         r2 = m2.evaluate()
         assert _rel(r2.power_dof, nominal.power_dof) <= tol
+        assert set(glob.glob(os.path.join(scratch, "uci_fmu_*"))) - unpacked  # the workers' unpacked FMUs
         m2.set_parameter("bushing1", "rubber.G0", 0.8e6)  # tunable through the FMU
         model.set_parameter("bushing1", "rubber.G0", 0.8e6)
         assert _rel(m2.evaluate().power_total, model.evaluate().power_total) <= tol
@@ -347,7 +352,7 @@ def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind):
         model.set_parameter("bushing1", "rubber.G0", 0.5e6)
         m2.close()
     # the workers remove the FMUs they unpacked
-    assert set(glob.glob(os.path.join(tempfile.gettempdir(), "uci_fmu_*"))) <= unpacked
+    assert set(glob.glob(os.path.join(scratch, "uci_fmu_*"))) <= unpacked
     if kind == "pythonfmu" and sys.platform.startswith("linux"):
         # Ctrl-C of a study running on these FMUs: one line, exit 130, only checkpoints kept, no process left
         import signal
@@ -366,7 +371,7 @@ def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind):
         assert sorted(p.name for p in out.iterdir()) == [".sweep"]
         time.sleep(0.5)
         assert children and not any(_alive(c) for c in children)
-        assert set(glob.glob(os.path.join(tempfile.gettempdir(), "uci_fmu_*"))) <= unpacked
+        assert set(glob.glob(os.path.join(scratch, "uci_fmu_*"))) <= unpacked
 
 
 def test_target_contributions_add_up_as_phasors(model, nominal):
