@@ -204,6 +204,12 @@ def bushing_spectral_harmonic(spectrum, G, bulk):
     return 0.5 * (Dh + Dh.transpose(0, 2, 1))
 
 
+def bushing_spectral_stiffness(spectra, G, bulk):
+    """The 12 × 12 D (n_f, 12, 12) at the shear moduli G (n_f,) from both harmonics' :func:`bushing_spectrum`
+    (``spectra`` = (n = 0, n = 1))."""
+    return bushing_assemble(*(bushing_spectral_harmonic(s, G, bulk) for s in spectra))
+
+
 def bushing_assemble(D0, D1):
     """The 12 × 12 D (n_f, 12, 12) from the harmonics' D_h (n_f, 4, 4): the n = 0 block carries (t_z, φ_z),
     the n = 1 block enters twice, (t_x, φ_y) and, turned by 90° about z, (t_y, −φ_x)."""
@@ -217,11 +223,4 @@ def bushing_line(G, bulk, rho, f_hz, harmonics):
     """The 12 × 12 D of the reduced bushing at one line; ``harmonics`` = {0: m0, 1: m1}: the n = 0 block
     carries (t_z, φ_z), the n = 1 block enters twice, (t_x, φ_y) and, turned by 90° about z, (t_y, −φ_x)."""
     mu1, mu2 = bushing_parameters(G, bulk, rho, f_hz)
-    D0 = bushing_harmonic(mu1, mu2, G, harmonics[0])
-    D1 = bushing_harmonic(mu1, mu2, G, harmonics[1])
-    D = np.zeros((12, 12), complex)
-    for key, Dh in (("n0", D0), ("n1x", D1), ("n1y", D1)):
-        idx, sign = BUSHING_MAPS[key]
-        s = np.asarray(sign, float)
-        D[np.ix_(idx, idx)] += s[:, None] * Dh * s[None, :]
-    return D
+    return bushing_assemble(*(bushing_harmonic(mu1, mu2, G, harmonics[h])[None] for h in (0, 1)))[0]

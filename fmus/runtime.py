@@ -135,7 +135,7 @@ class Model:
         (another K or ρ: the direct solve, as in process) instead of a solve per line; off frees them."""
         values = self.rubber()
         key = (float(values["bulk"]), float(values["rho"])) if on else None
-        if key != getattr(self, "_variants_key", None):
+        if key != self._variants_key:
             self._spectra = {}
         self.variants, self._variants_key = bool(on), key
 
@@ -154,15 +154,11 @@ class Model:
             hit = [tuple(evaluation.bushing_spectrum(self.harmonics[h], bulk, rho, [f]) for h in (0, 1)), np.inf]
             self._spectra[float(f)] = hit
         if hit[0] is not None and mu < 0.25 * hit[1]:
-            fast = self._assemble(hit[0], G, bulk)
+            fast = evaluation.bushing_spectral_stiffness(hit[0], [G], bulk)[0]
             ref = evaluation.bushing_line(G, bulk, rho, f, self.harmonics)
             hit[0] = hit[0] if np.abs(fast - ref).max() <= 1e-9 * np.abs(ref).max() else None
             hit[1] = mu
         return hit[0]
-
-    @staticmethod
-    def _assemble(spec, G, bulk):
-        return evaluation.bushing_assemble(*(evaluation.bushing_spectral_harmonic(s, [G], bulk) for s in spec))[0]
 
     def set_load(self, k: int):
         if not 1 <= k <= len(self.load_names):
@@ -197,7 +193,7 @@ class Model:
             raise ValueError(f"at {f:g} Hz the rubber is outside the reduced bushing's validated range ({why})")
         spec = self._spectrum(f, G, values["bulk"], values["rho"]) if self.variants else None
         if spec is not None:
-            return self._assemble(spec, G, values["bulk"]), np.zeros(12, complex)
+            return evaluation.bushing_spectral_stiffness(spec, [G], values["bulk"])[0], np.zeros(12, complex)
         return evaluation.bushing_line(G, values["bulk"], values["rho"], f, self.harmonics), np.zeros(12, complex)
 
 

@@ -246,8 +246,7 @@ class SpectralLines:
 
     def stiffness(self, G) -> np.ndarray:
         """The 12 × 12 D (n_f, 12, 12) of every line."""
-        return evaluation.bushing_assemble(*(evaluation.bushing_spectral_harmonic(self.parts[n], G, self.bulk)
-                                             for n in (0, 1)))
+        return evaluation.bushing_spectral_stiffness((self.parts[0], self.parts[1]), G, self.bulk)
 
 
 def declared_domain(material: Rubber, f_max: float, rubber_range: dict | None = None) -> tuple:

@@ -113,7 +113,7 @@ def boxes(d: CarBodyDesign | None = None):
     return out
 
 
-CABIN_MODES_MAX = 5000  # cabin air modes the coupled body carries at most: 1400 Hz × 1.5 gives 4400
+CABIN_MODES_MAX = 5000  # cabin air modes the coupled body carries at most (freq_limit 1400 Hz: 4171)
 
 
 def cabin(d: CarBodyDesign, eta: float = PARAMETERS["cabin_loss_factor"], f_max: float | None = None):
@@ -126,10 +126,14 @@ def cabin(d: CarBodyDesign, eta: float = PARAMETERS["cabin_loss_factor"], f_max:
     cav = BoxCavity((CABIN_X0, CABIN_Y0, top - CABIN_LENGTHS[2]), CABIN_LENGTHS,
                     f_max=1.5 * d.freq_limit if f_max is None else f_max, eta=eta)
     if cav.n_modes > CABIN_MODES_MAX:  # they grow as f³, and the coupled body's matrices are dense in them
+        def modes(limit):
+            return BoxCavity(cav.origin, cav.lengths, f_max=1.5 * limit).n_modes
+
+        top = next(x for x in range(int(cav.f_max / 1.5) // 100 * 100, 0, -100) if modes(x) <= CABIN_MODES_MAX)
         raise InputError(f"car body design {d.name!r}: freq_limit = {cav.f_max / 1.5:g} Hz needs {cav.n_modes} cabin air "
                          f"modes (below {cav.f_max:g} Hz), more than {CABIN_MODES_MAX}: the coupled body's dense "
-                         f"matrices would not fit in memory; give freq_limit ≤ 1400 Hz (its default "
-                         f"{d.freq_limit:g} Hz gives {BoxCavity(cav.origin, cav.lengths, f_max=1.5 * d.freq_limit).n_modes})")
+                         f"matrices would not fit in memory; give freq_limit ≤ {top} Hz (its default "
+                         f"{d.freq_limit:g} Hz gives {modes(d.freq_limit)})")
     return cav, {t: (x, y, top - EAR_HEIGHT) for t, (x, y) in TARGETS_XY.items()}
 
 

@@ -701,9 +701,6 @@ static int variants_prepare(UciComponent *c, char *msg) {
     c->cache_data = (double *)malloc(UCI_CACHE_LINES * spectrum_size(c) * sizeof(double));
     if (!c->cache_f || !c->cache_ok || !c->cache_mu || !c->cache_data) return snprintf(msg, UCI_MSG, "out of memory"), 1;
     c->n_cached = c->last = 0;
-    double v[6]; /* the spectra are for the bulk modulus and density of this moment */
-    for (int j = 0; j < RUBBER_COUNT[c->rubber]; j++) v[j] = rubber_value(c, j);
-    c->cache_bulk = v[RUBBER_COUNT[c->rubber] - 2], c->cache_rho = v[RUBBER_COUNT[c->rubber] - 1];
     return 0;
 }
 
@@ -717,11 +714,9 @@ int uci_set_variants(UciComponent *c, int on, char *msg) {
     if (!c->variants) {
         if (variants_prepare(c, msg)) return variants_free(c), 1;
         c->variants = 1;
-        return 0;
     }
-    double v[6]; /* on again: the spectra are for the bulk modulus and density of this moment */
-    for (int j = 0; j < RUBBER_COUNT[c->rubber]; j++) v[j] = rubber_value(c, j);
-    double bulk = v[RUBBER_COUNT[c->rubber] - 2], rho = v[RUBBER_COUNT[c->rubber] - 1];
+    /* the spectra are for the bulk modulus and density of this moment (the rubber's last two values) */
+    double bulk = rubber_value(c, RUBBER_COUNT[c->rubber] - 2), rho = rubber_value(c, RUBBER_COUNT[c->rubber] - 1);
     if (bulk != c->cache_bulk || rho != c->cache_rho) c->n_cached = c->last = 0, c->cache_bulk = bulk, c->cache_rho = rho;
     return 0;
 }
