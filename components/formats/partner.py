@@ -15,12 +15,14 @@ from ..reduction.dense import from_matrices
 
 
 def _dense(X):
-    return X.toarray() if hasattr(X, "toarray") else np.asarray(X, float)
+    """A dense array of the reader's matrix, real or complex as stored (the dense reduction decides what a
+    complex K, M or K_η means)."""
+    return X.toarray() if hasattr(X, "toarray") else np.asarray(X)
 
 
 def from_npz(path, name: str, interfaces, interface_rows=None):
-    """``.npz`` with arrays ``K``, ``M`` and optionally ``K_eta`` (or scalar ``eta``),
-    ``interface_rows`` and load vectors ``load_<name>``."""
+    """``.npz`` with arrays ``K``, ``M`` and optionally ``K_eta`` (or scalar ``eta``, not both; or a complex
+    ``K`` = K + iK_η), ``interface_rows`` and load vectors ``load_<name>`` (real or complex)."""
     path = os.fspath(path)
     try:
         with np.load(path, allow_pickle=False) as z:
@@ -32,7 +34,7 @@ def from_npz(path, name: str, interfaces, interface_rows=None):
             raise InputError(f"{path}: no array {k!r} (has {sorted(arrays)})")
     rows = interface_rows if interface_rows is not None else arrays.get("interface_rows")
     loads = {k[5:]: v for k, v in arrays.items() if k.startswith("load_")}
-    eta = float(arrays["eta"]) if "eta" in arrays else None
+    eta = arrays["eta"][()] if "eta" in arrays else None
     return from_matrices(name, arrays["K"], arrays["M"], interfaces, K_eta=arrays.get("K_eta"), eta=eta,
                          loads=loads, interface_rows=rows)
 
@@ -104,10 +106,13 @@ def from_dmig(path, name: str, interfaces, interface_dofs, K="KAAX", M="MAAX", K
     pos = {d: k for k, d in enumerate(dofs)}
     mats_dense = {}
     for label, df in frames.items():
-        X = np.zeros((len(dofs), len(dofs)))
+        values = df.to_numpy()  # real or complex as the DMIG's TIN says
+        if values.dtype.kind not in "biufc":
+            raise InputError(f"{path}: DMIG matrix {names[label]!r} holds {values.dtype} data, not numbers")
+        X = np.zeros((len(dofs), len(dofs)), values.dtype if values.dtype.kind == "c" else float)
         r = [pos[tuple(map(int, d))] for d in df.index]
         c = [pos[tuple(map(int, d))] for d in df.columns]
-        X[np.ix_(r, c)] = df.to_numpy(dtype=float)
+        X[np.ix_(r, c)] = values
         mats_dense[label] = X
     try:
         rows = [pos[(int(g), int(c))] for g, c in interface_dofs]
