@@ -70,7 +70,10 @@ def records(component) -> tuple[dict, list]:
         if base is not None:
             arrays["Se_bb"], arrays["Se_bi"], arrays["Se_ii"] = base
         rec.update(arrays)
-        rec["loads"] = np.array([c.loads[k] for k in loads], float).reshape(len(loads), n + c.n_modes)
+        L = np.array([c.loads[k] for k in loads], complex).reshape(len(loads), n + c.n_modes)
+        rec["loads"] = L.real.copy()
+        if np.any(L.imag):  # complex load vectors (a load with phase): the imaginary parts beside them
+            rec["loads_im"] = L.imag.copy()
     elif isinstance(c, ReducedBushing):
         rec["kind"] = "bushing"
         m = c.material

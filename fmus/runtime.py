@@ -94,7 +94,8 @@ class Model:
         if self.kind == "reduced":
             self.base = {k: res[k] for k in REDUCED_ARRAYS}
             self.arrays = dict(self.base)
-            self.loads = {k: res["loads"][i] for i, k in enumerate(self.load_names)}
+            L = res["loads"] + 1j * res["loads_im"] if "loads_im" in res else res["loads"]
+            self.loads = {k: L[i] for i, k in enumerate(self.load_names)}
             self.set("loss_scale", self.tunables["loss_scale"])
         elif self.kind == "bushing":
             self.model = res["rubber_model"]

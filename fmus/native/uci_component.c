@@ -316,6 +316,8 @@ int uci_component_init(UciComponent *c, const UciResource *res, char *msg) {
             !(c->Se_ii0 = f64(res, "Se_ii", c->se_full ? (uint64_t)m * m : (uint64_t)m, msg)))
             return 1;
         if (c->n_loads && !(c->loads = f64(res, "loads", (uint64_t)c->n_loads * (n + m), msg))) return 1;
+        if (c->n_loads && find(res, "loads_im") && /* complex load vectors (an operational load with phase) */
+            !(c->loads_im = f64(res, "loads_im", (uint64_t)c->n_loads * (n + m), msg))) return 1;
         c->Se_bb = (double *)malloc(sizeof(double) * (n * n + 1));
         c->Se_bi = (double *)malloc(sizeof(double) * (n * m + 1));
         c->Se_ii = (double *)malloc(sizeof(double) * ((c->se_full ? m * m : m) + 1));
@@ -437,6 +439,7 @@ static int reduced_line(UciComponent *c, double f, cplx *D, cplx *T, char *msg) 
     double w2 = pow(2 * PI * f, 2);
     cplx *A = c->work, *Y = A + (size_t)n * m; /* A_bi (n x m), Y = A_bi A_ii^-1 (n x m) */
     const double *g = c->load >= 0 ? c->loads + (size_t)c->load * (n + m) : NULL;
+    const double *gi = c->load >= 0 && c->loads_im ? c->loads_im + (size_t)c->load * (n + m) : NULL;
     for (int i = 0; i < n * m; i++) A[i] = C(-w2 * c->W_bi[i], c->Se_bi[i]);
     if (m && !c->se_full) { /* A_ii diagonal: one reciprocal per mode */
         cplx *inv = Y + (size_t)n * m;
@@ -464,10 +467,10 @@ static int reduced_line(UciComponent *c, double f, cplx *D, cplx *T, char *msg) 
             D[i * n + j] = C(c->S_bb[i * n + j] - w2 * c->W_bb[i * n + j] - re, c->Se_bb[i * n + j] - im);
             D[j * n + i] = D[i * n + j];
         }
-        cplx acc = C(0.0, 0.0);
+        cplx acc = C(0.0, 0.0); /* T = -(g_b - Y g_i), g complex where loads_im is given */
         if (g && m)
-            for (int k = 0; k < m; k++) acc = cadd(acc, cscale(Y[i * m + k], g[n + k]));
-        T[i] = C(-((g ? g[i] : 0.0) - acc.re), acc.im);
+            for (int k = 0; k < m; k++) acc = cadd(acc, cmul(Y[i * m + k], C(g[n + k], gi ? gi[n + k] : 0.0)));
+        T[i] = C(-((g ? g[i] : 0.0) - acc.re), -((gi ? gi[i] : 0.0) - acc.im));
     }
     return 0;
 }

@@ -48,7 +48,7 @@ typedef struct {
     int load; /* current load case, -1: none */
     /* reduced */
     int m, se_full;
-    const double *S_bb, *Se_bb0, *W_bb, *Se_bi0, *W_bi, *omega2, *Se_ii0, *loads;
+    const double *S_bb, *Se_bb0, *W_bb, *Se_bi0, *W_bi, *omega2, *Se_ii0, *loads, *loads_im; /* loads_im: NULL if real */
     double *Se_bb, *Se_bi, *Se_ii;
     /* bushing */
     int rubber, n_table, r[2], i_scale, i_rubber[6];
