@@ -137,8 +137,10 @@ def _pythonfmu_files():
             if "tests" not in p.relative_to(root).parts]
 
 
-def build_fmu(component, out_dir, name: str | None = None, native: bool = False) -> Path:
-    """Write ``<out_dir>/<name>.fmu`` for a component an FMU can express (:func:`fmus.resource.expressible`)."""
+def build_fmu(component, out_dir, name: str | None = None, native: bool = False, build: dict | None = None) -> Path:
+    """Write ``<out_dir>/<name>.fmu`` for a component an FMU can express (:func:`fmus.resource.expressible`);
+    ``build``: what a built-in component was made from (its model, build parameters and tunables' defaults),
+    recorded in the model description (:func:`fmus.model_description.build_record`)."""
     name = name or component.name
     identifier, cls = fmu_identifier(name)
     rec, variables = resource.records(component)
@@ -162,7 +164,7 @@ def build_fmu(component, out_dir, name: str | None = None, native: bool = False)
             (tmp / "buildDescription.xml").write_text(_build_description(identifier, sources))
             files.append((tmp / "buildDescription.xml", "sources/buildDescription.xml"))
             xml = model_description(name, identifier, variables, f_range, True, False,
-                                    [s for s in sources if s.endswith(".c")], version)
+                                    [s for s in sources if s.endswith(".c")], version, build)
         else:
             h = _source_hash(RUNTIME_SOURCES)
             runtime, kernels = f"uci_fmu_runtime_{h}", f"uci_evaluation_{h}"
@@ -185,7 +187,7 @@ def build_fmu(component, out_dir, name: str | None = None, native: bool = False)
                               "library with its reuse fix; the FMU gets pythonfmu's own binary and can be "
                               "instantiated once per process only", UCIWarning, stacklevel=2)
             files.append((lib, f"binaries/{_platform()}/{identifier}.so"))
-            xml = model_description(name, identifier, variables, f_range, False, once, version=version)
+            xml = model_description(name, identifier, variables, f_range, False, once, version=version, build=build)
         partial = out_dir / f".{name}.partial.fmu"  # renamed into place only when complete
         try:
             with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:

@@ -4,8 +4,10 @@ declared frequency range, and capability flags that say what the binary really d
 from __future__ import annotations
 
 import datetime
+import json
 import uuid
 import xml.etree.ElementTree as ET
+import zipfile
 
 from . import variables as V
 
@@ -14,10 +16,15 @@ def _num(x) -> str:
     return repr(float(x))
 
 
+TOOL = "uci-nvh"  # the VendorAnnotations tool name of the build record
+
+
 def model_description(name: str, identifier: str, variables: list, f_range, native: bool, once_per_process: bool,
-                      sources: list[str] | None = None, version: str = "") -> bytes:
+                      sources: list[str] | None = None, version: str = "", build: dict | None = None) -> bytes:
     """The XML bytes. ``native``: no external tool is needed and ``sources`` are listed (FMI 2.0
-    SourceFiles); ``once_per_process``: the binary cannot host a second instance in one process."""
+    SourceFiles); ``once_per_process``: the binary cannot host a second instance in one process;
+    ``build``: what a built-in component was made from (JSON-able; :func:`build_record`), kept as FMI 2.0
+    VendorAnnotations (tool ``uci-nvh``) so that a system can tell whether the FMU matches its file."""
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": name, "guid": "{" + str(uuid.uuid4()) + "}",
         "description": V.CONVENTIONS, "author": "uci-nvh", "version": version,
@@ -48,6 +55,9 @@ def model_description(name: str, identifier: str, variables: list, f_range, nati
     lo, hi = f_range
     ET.SubElement(root, "DefaultExperiment", {"startTime": _num(max(lo, 1.0)), "stopTime": _num(min(hi, 1000.0)),
                                               "stepSize": "1.0"})
+    if build is not None:  # FMI 2.0: VendorAnnotations between DefaultExperiment and ModelVariables
+        tool = ET.SubElement(ET.SubElement(root, "VendorAnnotations"), "Tool", {"name": TOOL})
+        ET.SubElement(tool, "Build", {"record": json.dumps(build, sort_keys=True)})
     mv = ET.SubElement(root, "ModelVariables")
     for vr, v in enumerate(variables):
         attrs = {"name": v.name, "valueReference": str(vr), "causality": v.causality, "variability": v.variability}
@@ -77,3 +87,22 @@ def model_description(name: str, identifier: str, variables: list, f_range, nati
         ET.SubElement(init, "Unknown", {"index": str(i)})
     ET.indent(root)
     return ET.tostring(root, xml_declaration=True, encoding="UTF-8")
+
+
+def build_record(fmu_path) -> dict | None:
+    """The build record :func:`model_description` wrote into an FMU's VendorAnnotations (None: the FMU has
+    none — a partner's, or one not built from a built-in kind); a damaged one is a ValueError."""
+    with zipfile.ZipFile(fmu_path) as z:
+        info = z.getinfo("modelDescription.xml")
+        if info.file_size > 64 * 2**20:
+            raise ValueError("modelDescription.xml is larger than 64 MiB")
+        root = ET.fromstring(z.read(info))
+    for tool in root.iterfind("VendorAnnotations/Tool"):
+        if tool.get("name") == TOOL:
+            el = tool.find("Build")
+            if el is not None:
+                rec = json.loads(el.get("record", ""))
+                if not isinstance(rec, dict):
+                    raise ValueError("the build record is not a JSON object")
+                return rec
+    return None

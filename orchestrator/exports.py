@@ -8,7 +8,7 @@ import tempfile
 from components.errors import InputError
 
 from .io import all_or_nothing, prepare_output_folder
-from .registry import make_builtin, model_ntf, shipped_parts
+from .registry import make_builtin_recorded, model_ntf, shipped_parts
 
 
 @all_or_nothing
@@ -29,7 +29,8 @@ def build_fmus(names=None, out: str = ".", quick: bool = False, progress: bool =
     lines = []
     for name in tqdm(selected, desc="build", unit="FMU", disable=not progress):
         kind, params = parts[name]
-        lines.append(f"wrote {build_fmu(make_builtin(kind, params, name), out, name, native=native)}")
+        comp, record = make_builtin_recorded(kind, params, name)
+        lines.append(f"wrote {build_fmu(comp, out, name, native=native, build=record)}")
     return lines
 
 
@@ -51,7 +52,8 @@ def build_system_fmus(system: str, names=None, out: str = ".", progress: bool = 
     lines = []
     for name in tqdm(selected, desc=f"build {spec.name}", unit="FMU", disable=not progress):
         c = spec.components[name]
-        lines.append(f"wrote {build_fmu(make_builtin(c.kind, c.parameters, name), out, name, native=native)}")
+        comp, record = make_builtin_recorded(c.kind, c.parameters, name)
+        lines.append(f"wrote {build_fmu(comp, out, name, native=native, build=record)}")
     return lines
 
 
@@ -86,11 +88,15 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
             if c.fmu is not None:
                 fmus[name], params[name] = c.fmu, dict(c.parameters)
                 continue
-            comp = make_builtin(c.kind, c.parameters, name) if c.kind is not None else read_component(c.file, name)
+            record = None
+            if c.kind is not None:
+                comp, record = make_builtin_recorded(c.kind, c.parameters, name)
+            else:
+                comp = read_component(c.file, name)
             comp.name = name
             if c.file is not None and c.parameters:
                 comp.set_parameters(c.parameters)
-            fmus[name] = str(build_fmu(comp, tmp, name, native=native))
+            fmus[name] = str(build_fmu(comp, tmp, name, native=native, build=record))
             built[name] = comp
         model_ntf(spec, built)  # a receiver's own acoustic model travels as its table on the system's lines
         f = spec.frequencies

@@ -487,9 +487,12 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
         if missing:
             raise InputError(f"--fmus {fmu_dir}: no {', '.join(f'{n}.fmu' for n in missing)} "
                              f"(build them with uci build --system {system} --out {fmu_dir})")
-        for name in builtin:  # the FMU was built from these parameters: its start values already hold them
+        from .registry import fmu_parameters
+
+        for name in builtin:  # the FMU takes the file's tunables; a build parameter it cannot take is refused
             c = spec.components[name]
-            c.kind, c.fmu, c.parameters = None, os.path.join(fmu_dir, f"{name}.fmu"), {}
+            path = os.path.join(fmu_dir, f"{name}.fmu")
+            c.kind, c.fmu, c.parameters = None, path, fmu_parameters(c, path, f"{spec.path}: --fmus {fmu_dir}")
     comps = {}
     try:
         for name, c in tqdm(spec.components.items(), desc=f"components of {spec.name}", disable=not progress,

@@ -19,14 +19,21 @@ def make_builtin(kind: str, parameters: dict, name: str):
 
     Parameters the kind's module lists (``PARAMETERS``) build it; any other is a tunable parameter of the
     component (``loss_scale``, a bushing's ``rubber.G0`` …), set afterwards."""
+    return make_builtin_recorded(kind, parameters, name)[0]
+
+
+def make_builtin_recorded(kind: str, parameters: dict, name: str):
+    """(:func:`make_builtin`'s component, its build record): ``{"model", "build"`` (every build parameter,
+    defaults filled in), ``"tunables"`` (the tunables' values before ``parameters`` set any)``}`` — what an
+    FMU of it must match (:func:`fmu_parameters`)."""
     if kind not in BUILTIN:
         raise InputError(f"component {name!r}: unknown model {kind!r}; built-in models are {', '.join(BUILTIN)}")
     module = BUILTIN[kind]
     build = {k: v for k, v in parameters.items() if k in module.PARAMETERS}
     tune = {k: v for k, v in parameters.items() if k not in module.PARAMETERS}
     try:
+        full = take(build, module.PARAMETERS, f"component {name!r}")
         if module.CACHED:
-            full = take(build, module.PARAMETERS, f"component {name!r}")
             comp = cached(kind, module, full, lambda: module.make(full, name))
         else:
             comp = module.make(build, name)
@@ -35,13 +42,62 @@ def make_builtin(kind: str, parameters: dict, name: str):
             raise
         raise InputError(f"component {name!r} ({kind}): {exc}") from None
     comp.name = name
+    record = {"model": kind, "build": _plain(full), "tunables": dict(comp.tunable_parameters())}
     if tune:
         unknown = sorted(set(tune) - set(comp.tunable_parameters()))
         if unknown:
             raise InputError(f"component {name!r}: unknown parameter(s) {unknown}; {kind} takes "
                              f"{', '.join(module.PARAMETERS)} and the tunables {', '.join(comp.tunable_parameters())}")
         comp.set_parameters(tune)
-    return comp
+    return comp, record
+
+
+def _plain(values: dict) -> dict:
+    """Build parameters as JSON values (tuples as lists), so that a record read back compares equal."""
+    import json
+
+    return json.loads(json.dumps(values, default=repr))
+
+
+def fmu_parameters(spec, fmu_path: str, where: str) -> dict:
+    """The FMU parameters that make ``fmu_path`` — built by ``uci build --system`` from a built-in
+    component — the component ``spec`` (a system file's entry) describes now: every tunable at the file's
+    value, or its default where the file gives none. A build parameter the FMU cannot take (geometry, mesh,
+    rubber model …) that differs from the one it was built with, another model, or an FMU without a build
+    record is refused, naming the component and parameter."""
+    from fmus.model_description import build_record
+
+    name = spec.name
+    try:
+        rec = build_record(fmu_path)
+    except (OSError, KeyError, ValueError, SyntaxError) as exc:
+        raise InputError(f"{where}: {fmu_path}: cannot read its build record ({exc})") from None
+    rebuild = "rebuild the FMUs from this system file (uci build --system SYSTEM --out DIR)"
+    if rec is None:
+        raise InputError(f"{where}: {fmu_path} does not say which parameters it was built from (not built by "
+                         f"uci build --system, or by an earlier version): component {name!r} cannot be checked "
+                         f"against the system file; {rebuild}")
+    if rec.get("model") != spec.kind:
+        raise InputError(f"{where}: component {name!r} is model {spec.kind!r} in the system file, but {fmu_path} was "
+                         f"built from model {rec.get('model')!r}; {rebuild}")
+    module = BUILTIN[spec.kind]
+    full = _plain(take({k: v for k, v in spec.parameters.items() if k in module.PARAMETERS}, module.PARAMETERS,
+                       f"component {name!r}"))
+    built = rec.get("build", {})
+    tunables = dict(rec.get("tunables", {}))
+    for k in module.PARAMETERS:
+        if full.get(k) != built.get(k):
+            via = [t for t in tunables if t.startswith(f"{k}.")]
+            raise InputError(f"{where}: component {name!r}: parameter {k} = {full.get(k)!r} in the system file, but "
+                             f"{fmu_path} was built with {k} = {built.get(k)!r}, which an FMU cannot change; "
+                             + (f"give its values as the tunables {', '.join(via)} instead, or " if via else "")
+                             + rebuild)
+    given = {k: v for k, v in spec.parameters.items() if k not in module.PARAMETERS}
+    unknown = sorted(set(given) - set(tunables))
+    if unknown:
+        raise InputError(f"{where}: component {name!r}: unknown parameter(s) {unknown}; {spec.kind} takes "
+                         f"{', '.join(module.PARAMETERS)} and the tunables {', '.join(tunables) or 'none'}")
+    return {**tunables, **given}
 
 
 def make_component(spec):
