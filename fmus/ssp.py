@@ -73,8 +73,9 @@ def export_ssp(fmus: dict, connections, out, name: str = "system", parameters: d
         frequency sweep
     system : optional {"receiver", "frequencies" (start, stop, step), "placements" {component: (position,
         angles_deg)}, "loads" [(name, component, case, scale, spectrum (f, amplitude) or None)], "ntf" (path
-        of the receiver's NTF table, HDF5, or None)}: the rest of a UCI system, written to the annotation
-        (the NTF table as ``resources/ntf.h5``)
+        of the receiver's NTF table, HDF5, or None), "ntf_from_model" (the table was tabulated from the
+        receiver's acoustic model at its parameters now: it does not follow a change of them)}: the rest of
+        a UCI system, written to the annotation (the NTF table as ``resources/ntf.h5``)
     """
     from fmpy import read_model_description
 
@@ -117,6 +118,8 @@ def export_ssp(fmus: dict, connections, out, name: str = "system", parameters: d
                      frequencyStep=repr(float(df)))
         if system.get("ntf"):
             attrs["ntf"] = "resources/ntf.h5"
+            if system.get("ntf_from_model"):
+                attrs["ntfSource"] = "model"
     node = ET.SubElement(ann, _q("uci", "System"), attrs)
     for comp, (pos, ang) in (system or {}).get("placements", {}).items():
         ET.SubElement(node, _q("uci", "Placement"), component=comp,
@@ -228,7 +231,7 @@ def read_system(ssp_path) -> dict:
     if ntf is not None and not os.path.isfile(os.path.join(folder, ntf)):
         raise InputError(f"{path}: its NTF table {ntf} is not in the archive")
     return {"name": root.get("name"), "receiver": node.get("receiver"),
-            "ntf": None if ntf is None else os.path.join(folder, ntf),
+            "ntf": None if ntf is None else os.path.join(folder, ntf), "ntf_from_model": node.get("ntfSource") == "model",
             "frequencies": tuple(num(node, k) for k in ("frequencyStart", "frequencyStop", "frequencyStep")),
             "components": comps, "placements": placements, "loads": loads,
             "connections": [(p.get("a"), p.get("b")) for p in node if p.tag == _q("uci", "Pair")]}

@@ -82,6 +82,9 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
             return [f"wrote {out}"]
         spec = load_system(system)
         fmus, params, built = {}, {}, {}
+        from .system import ModelNTF
+
+        ntf_from_model = isinstance(spec.components[spec.receiver].ntf, ModelNTF)
         from tqdm import tqdm
 
         for name, c in tqdm(spec.components.items(), desc=f"export {spec.name}", unit="FMU", disable=not progress):
@@ -111,7 +114,8 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
                            "placements": {n: (c.placement.position, c.placement.angles_deg)
                                           for n, c in spec.components.items()},
                            "loads": [(ld.name, ld.component, ld.case, ld.scale, ld.spectrum) for ld in spec.loads],
-                           "ntf": os.path.join(tmp, "ntf.h5") if ntf is not None else None})
+                           "ntf": os.path.join(tmp, "ntf.h5") if ntf is not None else None,
+                           "ntf_from_model": ntf_from_model})
     return [f"wrote {out} ({len(fmus)} FMUs; uci run {out} runs it)"]
 
 

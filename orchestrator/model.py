@@ -225,9 +225,11 @@ class System:
         tunables = {p: v for p, v in values.items() if p not in PLACEMENT_PARAMS}
         if tunables:
             source = self.__dict__.get("_ntf_model") if comp == self.spec.receiver else None
-            if source is not None and not getattr(c, "outputs", None):
+            if source is not None and (not source.kind or not getattr(c, "outputs", None)):
                 raise InputError(f"component {comp!r}: its NTFs come from its acoustic model (ntf = \"model\"), "
-                                 "which its FMU does not carry: tuning it would leave them stale; run in-process")
+                                 "which its FMU does not carry" + (" (the archive holds them as a table for the "
+                                 "parameters it was exported with)" if not source.kind else "")
+                                 + ": tuning it would leave them stale; run the system file in-process")
             c.set_parameters(tunables)
             self.refresh([comp])
             if source is not None:  # the body's damping is the air's too: its NTFs change with it
@@ -503,6 +505,8 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
         system = System(spec, comps)
         if isinstance(source, ModelNTF):
             system._ntf_model = source  # tabulated again whenever the receiver's parameters change
+        elif spec.ntf_source is not None:
+            system._ntf_model = spec.ntf_source  # an archive's table from a model it does not carry: frozen
         return system
     except BaseException:
         for c in comps.values():

@@ -102,6 +102,9 @@ class SystemSpec:
     loads: list[LoadSpec]
     receiver: str
     strict: bool = False  # non-reciprocal / active component data: an error instead of a warning
+    #: an NTF table tabulated from the receiver's acoustic model elsewhere (an SSP archive's): it holds for
+    #: the receiver's parameters as exported only, so tuning the receiver is refused
+    ntf_source: "ModelNTF | None" = None
 
 
 from components.contract import NAME_RE, NAME_RULE  # noqa: E402  (the one rule, shared with the NTF targets)
@@ -385,9 +388,17 @@ def _from_ssp(path) -> SystemSpec:
             raise InputError(f"{path}: load {ld.name!r}: unknown component {ld.component!r}")
     if s["receiver"] not in comps:
         raise InputError(f"{path}: receiver {s['receiver']!r} is not a component of the archive")
+    source = None
     if s.get("ntf"):
         from components.formats.ntf import read_ntf
 
-        comps[s["receiver"]].ntf = read_ntf(s["ntf"])
+        rec = comps[s["receiver"]]
+        rec.ntf = read_ntf(s["ntf"])
+        if s.get("ntf_from_model"):
+            if rec.parameters:
+                raise InputError(f"{path}: receiver {rec.name!r}: its NTF table was tabulated from its acoustic model "
+                                 f"at export, but the archive binds parameter(s) {sorted(rec.parameters)} of it: the "
+                                 "table would not follow them; export the archive again from the system file")
+            source = ModelNTF(list(rec.ntf.targets))
     return SystemSpec(s["name"] or os.path.basename(path)[:-4], path, freqs, comps, s["connections"], loads,
-                      s["receiver"])
+                      s["receiver"], ntf_source=source)

@@ -280,6 +280,41 @@ def test_a_system_on_the_cabin_body_writes_its_targets(tmp_path):
     assert "driver_ear.x.spl_dba" in header and (out / "tpa_driver_ear.png").is_file()
 
 
+def test_regression_an_ssp_archives_model_ntfs_do_not_go_stale(tmp_path, capsys):
+    """An SSP archive of a receiver with ``ntf = "model"`` carries its NTFs as a table tabulated at export:
+    tuning the receiver through the archive is refused as on the --fmus route (regression: the sweep kept the
+    frozen NTFs, target pressures 42 % / 14.7 dB off a run at that loss factor); an archive that binds a
+    parameter of that receiver is refused when loaded."""
+    import re
+    import zipfile
+
+    from orchestrator.cli import main
+
+    ssp = tmp_path / "cabin.ssp"
+    assert main(["export-ssp", str(cabin_system(tmp_path)), "--out", str(ssp), "--no-progress"]) == 0
+    assert main(["sweep", str(ssp), "--vary", "car.loss_scale=0.5:2:1.5", "--out", str(tmp_path / "sw"),
+                 "--no-progress", "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "'car': its NTFs come from its acoustic model" in err and "stale" in err and "Traceback" not in err
+    assert main(["sweep", str(ssp), "--vary", "bushing1.angle_x=0:10:10", "--out", str(tmp_path / "ok"),
+                 "--no-progress", "--workers", "1"]) == 0  # the rest of the system may move
+    bound = tmp_path / "bound.ssp"
+    with zipfile.ZipFile(ssp) as zin, zipfile.ZipFile(bound, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item)
+            if item.filename == "SystemStructure.ssd":
+                text = data.decode()
+                car = text.index('name="car"')
+                head, tail = text[:car], text[car:]
+                tail = re.sub(r"(<ssv:Parameters>)", r'\1<ssv:Parameter name="loss_scale"><ssv:Real value="2.0"/>'
+                              r"</ssv:Parameter>", tail, count=1)
+                data = (head + tail).encode()
+            zout.writestr(item, data)
+    assert main(["run", str(bound), "--out", str(tmp_path / "b"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "its NTF table was tabulated from its acoustic model" in err and "loss_scale" in err
+
+
 @pytest.mark.parametrize("edit, message", [
     ({'design = "floor_panel", ': ""}, "has no cabin"),
     ({'targets = ["driver_ear"]': 'targets = ["passenger_ear"]'}, "not in the receiver's acoustic model"),
