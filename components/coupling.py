@@ -65,6 +65,23 @@ def rotation(angles_deg) -> np.ndarray:
     return Rz @ Ry @ Rx
 
 
+def angles_of(R) -> np.ndarray:
+    """The angles [deg] (ax, ay, az) with :func:`rotation` (angles) = R, for a rotation matrix R:
+    ay in [−90°, 90°], ax and az in (−180°, 180°]; at ay = ±90° (gimbal lock: only ax ∓ az is defined)
+    ax = 0. R = Rz Ry Rx has R₂₀ = −sin ay, (R₂₁, R₂₂) = cos ay (sin ax, cos ax), (R₁₀, R₀₀) = cos ay (sin az,
+    cos az)."""
+    R = np.asarray(R, float)
+    if R.shape != (3, 3) or not np.allclose(R @ R.T, np.eye(3), atol=1e-9) or not np.linalg.det(R) > 0:
+        raise InputError("angles_of: not a rotation matrix (orthonormal, det +1)")
+    cy = np.hypot(R[0, 0], R[1, 0])
+    ay = np.arctan2(-R[2, 0], cy)
+    if cy > 1e-9:
+        ax, az = np.arctan2(R[2, 1], R[2, 2]), np.arctan2(R[1, 0], R[0, 0])
+    else:  # cos ay = 0: R₀₁ = −sin az, R₁₁ = cos az with ax = 0
+        ax, az = 0.0, np.arctan2(-R[0, 1], R[1, 1])
+    return np.degrees([ax, ay, az])
+
+
 def check_angles(ang, where: str) -> None:
     ang = np.asarray(ang, float)
     if ang.shape != (3,) or not np.all(np.isfinite(ang)) or np.any(np.abs(ang) > 360.0):
@@ -87,6 +104,16 @@ class Placement:
         if param in ("x", "y", "z"):
             return float(self.position["xyz".index(param)])
         return float(self.angles_deg["xyz".index(param[-1])])
+
+    def turned(self, axis: str, angle_deg: float) -> "Placement":
+        """This placement turned by ``angle_deg`` about the **global** ``axis`` (x, y or z) through its
+        position: R′ = R_axis(θ) R, its angles recovered from R′ (:func:`angles_of`). Adding θ to one of the
+        angles is such a turn only for z (the outermost of Rz Ry Rx), for y when az = 0 and for x when
+        ay = az = 0."""
+        if axis not in ("x", "y", "z"):
+            raise InputError(f"turn about {axis!r}: give x, y or z (a global axis)")
+        R = rotation(np.eye(3)["xyz".index(axis)] * float(angle_deg)) @ self.R
+        return Placement(self.position.copy(), angles_of(R))
 
     def with_(self, param: str, value: float) -> "Placement":
         """A copy with one of :data:`PLACEMENT_PARAMS` changed."""

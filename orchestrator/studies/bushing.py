@@ -97,17 +97,16 @@ UNITS_6 = {"k_x": "N/m", "k_y": "N/m", "k_z": "N/m", "k_rx": "N·m/rad", "k_ry":
 
 def rotated_stiffness(D, placement_deg, axis: str, angles_deg) -> np.ndarray:
     """Inner-sleeve driving-point stiffness (outer sleeve held) in **global** axes of a bushing placed at
-    ``placement_deg`` and turned about global ``axis`` by each angle (added to that placement angle, as the
-    orientation study does): D′ = Tᵀ D_ii T, T = blockdiag(Rᵀ, Rᵀ), R = rotation(angles) (thesis Eq 5.1
-    per interface). ``D``: (n_f, 12, 12) in the bushing frame. Returns (n_angles, n_f, 6, 6)."""
+    ``placement_deg`` and turned about global ``axis`` by each angle, as the orientation study does:
+    R = R_axis(θ) R₀ (:meth:`components.coupling.Placement.turned`), D′ = Tᵀ D_ii T, T = blockdiag(Rᵀ, Rᵀ)
+    (thesis Eq 5.1 per interface). ``D``: (n_f, 12, 12) in the bushing frame. Returns (n_angles, n_f, 6, 6)."""
     from components.coupling import Placement, rotate
 
     base = Placement(np.zeros(3), np.asarray(placement_deg, float))
-    k = "xyz".index(axis)
     D_ii, none = np.ascontiguousarray(D[:, :6, :6]), np.zeros((D.shape[0], 6, 0), complex)
     out = np.empty((len(angles_deg), D.shape[0], 6, 6), complex)
     for a, ang in enumerate(angles_deg):
-        R = base.with_(f"angle_{axis}", base.angles_deg[k] + ang).R
+        R = base.turned(axis, ang).R
         T = np.zeros((6, 6))
         T[:3, :3] = T[3:, 3:] = R.T
         out[a] = rotate(D_ii, none, T)[0]

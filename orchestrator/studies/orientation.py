@@ -2,7 +2,8 @@
 
 Bushing 1 (axis global z) is turned about global x (Ω1x) and y (Ω1y), bushing 2 (axis global x)
 about global y (Ω2y) and z (Ω2z) — tilts, never about a bushing's own axis — each by 1 … 180° in 3°
-steps, one angle at a time, the others nominal; excitation: the unit traction on the arm's knuckle
+steps, one angle at a time, the others nominal; a turn θ about a global axis composes with the nominal
+orientation, R = R_axis(θ) R₀, whatever the nominal angles (not θ added to one Euler angle); excitation: the unit traction on the arm's knuckle
 face along x and along y; 1–500 Hz at 1 Hz. 4 × 60 angles × 500 lines × 2 loads = 240 000 coupled
 solves on cached component data (a rotation needs no new FE).
 """
@@ -20,15 +21,20 @@ FAMILIES = (("omega1x", "bushing1", "angle_x"), ("omega1y", "bushing1", "angle_y
             ("omega2y", "bushing2", "angle_y"), ("omega2z", "bushing2", "angle_z"))
 GREEK = {"omega1x": "Ω1x", "omega1y": "Ω1y", "omega2y": "Ω2y", "omega2z": "Ω2z"}
 ANGLES = np.arange(1.0, 181.0, 3.0)  # 1, 4, …, 178: 60 angles
+PATH_COLOURS = ("red", "blue", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive")
 BAND = (400.0, 500.0)  # Fig 5.5: path shares of the power summed over this band
 
 
 def points(model, angles=ANGLES) -> tuple[list[dict], list[tuple[str, float]]]:
+    """The study's points: each family's bushing turned about its global axis by each angle from its
+    nominal placement, R = R_axis(θ) R₀ (:meth:`components.coupling.Placement.turned`), as the three
+    placement angles that give it; and their (family, θ) labels."""
     pts, labels = [], []
     for label, comp, param in FAMILIES:
-        nominal = model.placements[comp].value(param)
+        nominal = model.placements[comp]
         for a in angles:
-            pts.append({(comp, param): nominal + a})
+            turned = nominal.turned(param[-1], a).angles_deg
+            pts.append({(comp, f"angle_{x}"): float(v) for x, v in zip("xyz", turned)})
             labels.append((label, float(a)))
     return pts, labels
 
