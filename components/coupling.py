@@ -148,6 +148,17 @@ def rotate(D: np.ndarray, T: np.ndarray, Tc: np.ndarray):
     return Tt @ (D.reshape(-1, D.shape[-1]) @ Tc).reshape(D.shape), Tt @ T
 
 
+def path_names(paths) -> list[str]:
+    """A name per path ((receiver interface, partner component, partner interface), :meth:`Coupling.paths`):
+    the partner component where each is connected to the receiver once (``bushing1``), else
+    ``<receiver interface>.<partner>`` for every path (``mount1.arm``), so that no two columns, rows or
+    legend entries share a name."""
+    partners = [p[1] for p in paths]
+    if len(set(partners)) == len(partners):
+        return partners
+    return [f"{p[0]}.{p[1]}" for p in paths]
+
+
 def _split(ref: str, where: str) -> tuple[str, str]:
     if not isinstance(ref, str) or "." not in ref:
         raise InputError(f"{where}connection end {ref!r}: expected 'component.interface'")

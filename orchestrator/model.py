@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from components.coupling import PLACEMENT_PARAMS, Condensed, Coupling, Response
+from components.coupling import PLACEMENT_PARAMS, Condensed, Coupling, Response, path_names
 from components.errors import InputError, ModelError
 
 from .system import SystemSpec, load_system
@@ -53,7 +53,7 @@ class SystemResult:
 
     @property
     def path_names(self) -> list[str]:
-        return [p[1] for p in self.paths]
+        return path_names(self.paths)
 
     def component_power(self) -> dict[str, np.ndarray]:
         """Net power into every component through its interfaces (n_f, n_loads); for a loaded

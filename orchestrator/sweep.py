@@ -20,7 +20,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
-from components.coupling import PLACEMENT_PARAMS
+from components.coupling import PLACEMENT_PARAMS, path_names
 from components.errors import InputError
 
 from components.tpa import spl_db
@@ -308,7 +308,7 @@ def write_outputs(out, model, varies, points, res) -> list[str]:
     plt = pyplot()
     f = model.f_hz
     loads = [ld.name for ld in model.spec.loads]
-    paths = [p[1] for p in model.paths]
+    paths = path_names(model.paths)
     names = [parameter_column(c, p) for c, p, _ in varies]
     vals = np.array([[pt[(c, p)] for c, p, _ in varies] for pt in points])
     targets = list(model.ntf.targets) if "target_pressure" in res else []

@@ -24,13 +24,6 @@ def bands(f) -> list[tuple[float, float]]:
     return out + ([(400.0, 500.0)] if f[0] <= 400.0 and f[-1] >= 500.0 and inside and len(f) > 1 else [])
 
 
-def path_labels(res) -> list[str]:
-    """A name per path: the partner component, or the receiver's interface where a partner is connected to
-    the receiver at more than one interface (names must tell the paths apart)."""
-    names = res.path_names
-    return names if len(set(names)) == len(names) else [p[0] for p in res.paths]
-
-
 def ranking(f, p, c, paths) -> list[list]:
     """Rows (band lo, hi, target index, load index, path, dof, level dB, level dB(A), projected share)."""
     rows = []
@@ -54,7 +47,7 @@ def write_targets(out: str, res) -> list[str]:
     """Write the target files of ``res`` (a :class:`orchestrator.model.SystemResult` with NTFs)."""
     import h5py
 
-    f, targets, loads, paths = res.f_hz, res.targets, res.loads, path_labels(res)
+    f, targets, loads, paths = res.f_hz, res.targets, res.loads, res.path_names
     p, c = res.target_pressure()
     L, LA = spl_db(p), spl_db(p, a_weighted=True, f_hz=f)
     header, cols = ["frequency_hz"], [f]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from components.contract import DOF_NAMES
+from components.coupling import path_names
 from components.tpa import band_level_db, spl_db
 
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
@@ -159,7 +160,7 @@ def write_loss_sensitivity(out, model, labels, res) -> list[str]:
     plt = pyplot()
     f = model.f_hz
     loads = [ld.name for ld in model.spec.loads]
-    paths = [p[1] for p in model.paths]
+    paths = path_names(model.paths)
     etas = sorted({lb[2] for lb in labels})
     eta_of = np.array([lb[2] for lb in labels])
     rows = []
@@ -200,7 +201,7 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
     prepare_output_folder(out)
     f = model.f_hz
     loads = [ld.name for ld in model.spec.loads]
-    paths = [p[1] for p in nominal.paths]
+    paths = nominal.path_names
     fam = np.array([lb[0] for lb in labels])
     ang = np.array([lb[1] for lb in labels])
     n_pt, n_f = res["power_total"].shape[:2]
@@ -297,8 +298,8 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
             Pp = res["power_path"][sel][..., li][:, band].sum(axis=1)  # (n_angles, n_paths)
             Pt = res["power_total"][sel][..., li][:, band].sum(axis=1)
             ax = axes[li, c]
-            for pi, (p, col) in enumerate(zip(paths, ("red", "blue"))):
-                ax.plot(ang[sel], 100 * Pp[:, pi] / Pt, color=col, label=p)
+            for pi, p in enumerate(paths):  # every path (red, blue for the thesis's two, then the cycle)
+                ax.plot(ang[sel], 100 * Pp[:, pi] / Pt, color=PATH_COLOURS[pi % len(PATH_COLOURS)], label=p)
             ax.axvline(ang[sel][np.argmax(Pt)], color="k", ls="--", lw=1)
             ax.axvline(ang[sel][np.argmin(Pt)], color="g", ls="-.", lw=1)
             ax.set_title(f"{GREEK[label]}, excitation {load}")
