@@ -81,6 +81,12 @@ class LoadSpec:
     scale: float = 1.0
     spectrum: tuple | None = None  # (f, amplitude)
 
+    def __post_init__(self):
+        if self.spectrum is not None:  # every route (a file, an SSP archive) interpolates on a sorted axis
+            from components.formats.spectra import check_frequency_axis
+
+            check_frequency_axis(self.spectrum[0], f"load {self.name!r}: its spectrum")
+
     def factor(self, f_hz) -> np.ndarray:
         out = np.full(len(f_hz), self.scale, complex)
         if self.spectrum is not None:

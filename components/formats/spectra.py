@@ -37,15 +37,31 @@ def read_csv_rows(path) -> list[dict]:
         raise InputError(f"{path}: not a valid CSV file ({exc})") from None
 
 
+def check_frequency_axis(f, where: str) -> np.ndarray:
+    """``f`` [Hz] as a finite, ≥ 0, strictly increasing axis (what interpolation between its lines needs), or
+    an :class:`InputError` naming ``where`` and the first row out of order."""
+    f = np.asarray(f, float)
+    if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)) or np.any(f < 0):
+        raise InputError(f"{where}: frequencies must be finite numbers ≥ 0 [Hz]")
+    bad = np.flatnonzero(np.diff(f) <= 0)
+    if bad.size:
+        k = int(bad[0])
+        raise InputError(f"{where}: frequencies must increase strictly from row to row: data row {k + 2} "
+                         f"({f[k + 1]:g} Hz) follows {f[k]:g} Hz (sort the rows; no line twice)")
+    return f
+
+
 def read_spectra(path, names) -> tuple[np.ndarray, dict]:
     """Spectra by name from a CSV (``frequency_hz`` and per name ``<name>_re``/``<name>_im`` or a
     magnitude column ``<name>``) or a UFF58 file (records whose ``id1`` is the name; pyuff).
-    Returns (f, {name: complex array}); a missing name or mismatched lengths is an error naming the file."""
+    Returns (f, {name: complex array}); a missing name, mismatched lengths or frequencies that do not
+    increase strictly is an error naming the file."""
     path = os.fspath(path)
     if not os.path.exists(path):
         raise InputError(f"{path}: file not found")
     if path.lower().endswith((".uff", ".unv")):
-        return _read_uff(path, names)
+        f, out = _read_uff(path, names)
+        return check_frequency_axis(f, path), out
     rows = read_csv_rows(path)
     if not rows or "frequency_hz" not in rows[0]:
         raise InputError(f"{path}: expected a CSV with a frequency_hz column and data rows")
@@ -62,7 +78,7 @@ def read_spectra(path, names) -> tuple[np.ndarray, dict]:
                 raise InputError(f"{path}: no column {n!r} (or {n}_re/{n}_im); columns are {sorted(cols)}")
     except (TypeError, ValueError) as exc:
         raise InputError(f"{path}: a value is not a number or a row is short ({exc})") from None
-    return f, out
+    return check_frequency_axis(f, path), out
 
 
 def _read_uff(path, names):
