@@ -10,9 +10,10 @@ def add_parser(sub) -> None:
     p.add_argument("--pressure-ref", type=float, required=True,
                    help="reference pressure the levels are normalised to (in --pressure-unit)")
     p.add_argument("--pressure-unit", default="bar", choices=("bar", "MPa", "kPa", "Pa", "psi"),
-                   help="unit of the pressures: Eq 3.2 is not homogeneous, give the unit γ was determined with "
-                   "(default bar, the thesis's γ = 0.10)")
-    p.add_argument("--gamma", type=float, default=0.10, help="γ of Eq 3.2 (default 0.10, the thesis's)")
+                   help="unit of --pressure and --pressure-ref (default bar); they are converted to bar for "
+                   "Eq 3.2, whose γ is in bar^(-1/3)")
+    p.add_argument("--gamma", type=float, default=0.10,
+                   help="γ of Eq 3.2 in bar^(-1/3), i.e. determined with pressures in bar (default 0.10, the thesis's)")
     p.add_argument("--measured", help="CSV pressure_<unit> (or pressure), level_db: normalised measured levels "
                    "to plot alongside")
     p.add_argument("--spectra", help="CSV frequency_hz + one SPL column [dB] per pressure (named by its value): "

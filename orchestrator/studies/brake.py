@@ -17,6 +17,11 @@ UNITS = {"pressure": {"bar": "bar", "MPa": "MPa", "kPa": "kPa", "Pa": "Pa", "psi
          "speed": {"m/s": "m_per_s", "km/h": "km_per_h"}}
 
 
+#: bar per unit: Eq 3.2 is not homogeneous in P (γ carries the unit bar^(−1/3)), so the pressures are
+#: converted to bar before it, whatever unit they are given in
+BAR_PER = {"bar": 1.0, "MPa": 10.0, "kPa": 1e-2, "Pa": 1e-5, "psi": 6894.757293168361e-5}
+
+
 def _column(what: str, unit: str) -> str:
     """``pressure_bar``, ``speed_m_per_s``: the operating point's column name with its unit."""
     if unit not in UNITS[what]:
@@ -100,10 +105,12 @@ def _law_figure(out, what: str, ref: float, curves, meas, marker: str, unit: str
 def pressure_study(pressure: str, pressure_ref: float, out: str, gamma: float = 0.10, measured=None, spectra=None,
                    fmin: float = 100.0, fmax: float = 1000.0, unit: str = "bar") -> list[str]:
     """Fig 3.3: normalised level vs brake pressure by Eq 3.1 (α = 2/3, 1) and Eq 3.2 (γ), pressures in
-    ``unit`` (the one γ was determined with: bar for the thesis's γ = 0.10)."""
+    ``unit``; ``gamma`` in bar^(−1/3) (the thesis's γ = 0.10 was determined with pressures in bar), the
+    pressures converted to bar for Eq 3.2, so one physical range gives one answer in every unit."""
     column = _column("pressure", unit)
     P = parse_range(pressure, "--pressure")
-    eq32 = lambda p: brake.combined_level_change(p, pressure_ref, gamma)  # noqa: E731
+    bar = BAR_PER[unit]
+    eq32 = lambda p: brake.combined_level_change(np.asarray(p, float) * bar, pressure_ref * bar, gamma)  # noqa: E731
     rows = np.column_stack([P, brake.contact_level_change(P, pressure_ref, "normal"),
                             brake.contact_level_change(P, pressure_ref, "tangential"), eq32(P)])
     observed = _observations(out, measured, spectra, (fmin, fmax), "pressure", pressure_ref, law=("eq3_2_db", eq32),
