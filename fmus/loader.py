@@ -193,10 +193,14 @@ class FMUComponent:
         return np.zeros(self.n_dofs)  # an FMU tells D only
 
     def _check(self, mode):
-        """Reciprocity and passivity of D at a few lines: a warning (default) or an error."""
+        """Reciprocity and passivity of D at a few lines (10, 100, 1000 Hz, moved into the range the FMU
+        declares, so a table FMU from 20 to 400 Hz is checked at 20, 100 and 400 Hz): a warning (default) or
+        an error."""
         import warnings
 
-        D, _ = self.dynamic_stiffness([10.0, 100.0, 1000.0])
+        lo, hi = self.valid_range_hz
+        lines = np.unique(np.clip([10.0, 100.0, 1000.0], lo, hi))
+        D, _ = self.dynamic_stiffness(lines)
         for res in (model_checks.reciprocity(D, tol=1e-6), model_checks.passivity(D, tol=1e-6)):
             if not res.passed:
                 msg = f"FMU {self.path}: {res.name} check failed: {res.detail} ({res.value:.3g})"
