@@ -4,6 +4,7 @@ Every error a user can cause (bad geometry, bad names, singular problems, malfor
 as a subclass of :class:`UCIError`; the CLI prints its message without a traceback. A model that is
 usable but suspicious gets a :class:`UCIWarning`.
 """
+import numpy as np
 
 
 class UCIError(Exception):
@@ -25,3 +26,17 @@ class InputError(UCIError):
 class UCIWarning(UserWarning):
     """A model is usable but suspicious (e.g. a reference point far from its interface, a
     non-reciprocal or active component)."""
+
+
+#: NumPy's warning that a complex value lost its imaginary part (raised as an error where
+#: :func:`complex_discard_is_an_error` was called)
+ComplexDiscarded = np.exceptions.ComplexWarning
+
+
+def complex_discard_is_an_error() -> None:
+    """NumPy's ComplexWarning — an imaginary part silently dropped where a real value was expected — raised
+    as an error in this process: a complex load, stiffness or spectrum must never become real without a
+    word. The CLI and its worker processes call this; the test suite sets the same filter."""
+    import warnings
+
+    warnings.filterwarnings("error", category=ComplexDiscarded)

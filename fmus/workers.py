@@ -63,7 +63,10 @@ def _serve(path: str, parameters: dict, conn, parent_pid: int | None = None) -> 
     if parent_pid is not None:
         die_with_parent(parent_pid)
     try:
+        from components.errors import complex_discard_is_an_error
         from fmus.loader import FMUComponent
+
+        complex_discard_is_an_error()
 
         comp = FMUComponent(path, checks="off")  # the system checks every line of its D (model.System._check)
         if parameters:

@@ -182,8 +182,11 @@ def _init_worker(model_bytes, parent_pid):
 
     from fmus.workers import die_with_parent, one_blas_thread
 
+    from components.errors import complex_discard_is_an_error
+
     die_with_parent(parent_pid)  # a killed sweep leaves no workers behind
     one_blas_thread()
+    complex_discard_is_an_error()
     global _WORKER_MODEL
     _WORKER_MODEL = pickle.loads(model_bytes)
 

@@ -51,9 +51,12 @@ def main(argv=None) -> int:
         print("uci: interrupted", file=sys.stderr)
         return 130
     args = parser.parse_args(argv)
+    from components.errors import ComplexDiscarded, complex_discard_is_an_error
+
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
+            complex_discard_is_an_error()
             warnings.showwarning = _show_warning
             for line in args.func(args):
                 print(line)
@@ -61,6 +64,10 @@ def main(argv=None) -> int:
     except UCIError as exc:
         print(f"uci: error: {exc}", file=sys.stderr)
         return 2
+    except ComplexDiscarded as exc:  # a defect, not the user's: said instead of a wrong number
+        print(f"uci: internal error: a complex value would have lost its imaginary part ({exc}); no result was "
+              "written — please report this with the command and its input", file=sys.stderr)
+        return 3
     except KeyboardInterrupt:
         print("uci: interrupted", file=sys.stderr)
         return 130
