@@ -163,3 +163,42 @@ def test_rotated_interface_axes_couple_in_global_axes():
     assert np.abs(U_local - U_global).max() <= 1e-12 * np.abs(U_global).max()
     exact = np.linalg.solve(2 * Kg * (1 + 0.1j), -(-f))
     assert np.allclose(U_global[0, :, 0], exact, rtol=1e-10)
+
+
+#: uci commands that take no system, component file or FMU of a partner's (nothing to check on every route)
+NOT_A_ROUTE = {"cms-study": "the shipped test structure, verified against direct FE (tests/test_cms_study.py)",
+               "brake": "closed-form laws on measured spectra (tests/test_brake.py)",
+               "rim-study": "the shipped rims (tests/test_rim.py)",
+               "main": "build + run + orientation-study of the shipped suspension, each a route of its own",
+               "tpa": "blocked-force identification on a system, checked in closed form (tests/test_tpa.py)",
+               "bushing": "the bushing FE itself (tests/test_bushing.py); its --rotate is a route"}
+
+
+def test_every_input_route_joins_the_route_matrix():
+    """Every partner-matrix reader, D(ω)-table reader, NTF reader, FMU kind and uci command is checked on the
+    route matrix (tests/test_routes.py, against an exact dense reference) or says here why it is not a route:
+    a newcomer who adds one must add it there."""
+    import inspect
+
+    import test_routes
+
+    from components.formats import ntf, partner, tables
+    from orchestrator.cli import build_parser
+
+    routes = set(test_routes.ROUTES)
+    readers = [n for n, f in inspect.getmembers(partner, inspect.isfunction) if n.startswith("from_")]
+    readers += [n for n, f in inspect.getmembers(tables, inspect.isfunction) if n.startswith("read_")
+                and f.__module__ == tables.__name__]
+    ntf_readers = {"_read_csv": "ntf_csv", "_read_hdf5": "ntf_hdf5", "read_ntf_uff58": "ntf_uff58"}
+    found = {n for n, _ in inspect.getmembers(ntf, inspect.isfunction) if n.startswith(("_read_", "read_ntf_"))}
+    assert found == set(ntf_readers), f"NTF readers changed: {sorted(found)}; add the new ones to the route matrix"
+    readers += list(ntf_readers.values())
+    missing = [r for r in readers if r not in routes]
+    assert not missing, f"readers without a route-matrix check: {missing}"
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    commands = set(sub.choices)
+    for c in commands - routes - set(NOT_A_ROUTE):
+        raise AssertionError(f"uci {c}: join the route matrix (tests/test_routes.py ROUTES) or say in NOT_A_ROUTE "
+                             "why it is not a route")
+    assert {"ssp:pythonfmu", "ssp:native"} <= routes, "both FMU kinds"
