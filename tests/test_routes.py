@@ -184,7 +184,7 @@ def write_system(tmp_path, parts, placements, connections, files, receiver="rec"
     params = params or {}
     lines = [f'name = "{name}"', f'receiver = "{receiver}"',
              "connections = [" + ", ".join(f'["{a}", "{b}"]' for a, b in connections) + "]",
-             "[frequencies]", f"start = {F_SYS[0]!r}", f"stop = {F_SYS[-1]!r}"]
+             "[frequencies]"]
     body = []
     for p in parts:
         key, path = files[p]
@@ -204,7 +204,7 @@ def system_file(tmp_path, lines, body, grid=F_SYS, fname="routes.toml"):
     """The system file; its frequency grid ``grid`` must be regular: F_SYS is not, so the runs below set the
     model's lines explicitly through :func:`run_at`."""
     p = tmp_path / fname
-    p.write_text("\n".join(lines[:4] + [f"start = {grid[0]!r}", f"stop = {grid[-1]!r}",
+    p.write_text("\n".join(lines + [f"start = {float(grid[0])!r}", f"stop = {float(grid[-1])!r}",
                                         f"step = {float(grid[1] - grid[0])!r}"] + body) + "\n")
     return p
 
@@ -343,6 +343,9 @@ def test_partner_matrices_refused_by_name(tmp_path):
         from_matrices("x", p.K, p.M, p.meta(), K_eta=p.Ke * (1 + 1j))
     with pytest.raises(InputError, match="eta = True"):
         from_matrices("x", p.K, p.M, p.meta(), eta=True)
+    np.savez(tmp_path / "b.npz", K=p.K, M=p.M, eta=np.array(True))
+    with pytest.raises(InputError, match="must be one finite real loss factor"):
+        from_npz(tmp_path / "b.npz", "x", p.meta())
 
 
 def test_tables_on_and_off_the_grid(tmp_path):
@@ -456,6 +459,55 @@ def test_sweep_points_equal_the_reference_of_each_point(setup):
                 Pref = system_reference(parts, pl, connections, "rec", setup["loads"], GRID,
                                         scales={"rec": pt[("rec", "loss_scale")]})[0]
                 close(res["power_total"][k], Pref)
+
+
+def _csv_rows(path):
+    import csv
+
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _band_db(P, f, lo, hi):
+    sel = (f >= lo) & (f <= hi)
+    return 10 * np.log10(P[sel].sum(axis=0) / 1e-12)
+
+
+def test_uncertainty_samples_equal_the_reference_of_each_sample(setup, tmp_path):
+    """uci uncertainty: every Monte Carlo sample's band power (samples.csv) against the dense reference of the
+    sample's own system — an Euler angle of the source and the receiver's loss factor drawn."""
+    from orchestrator.studies.uncertainty import run_study
+
+    parts, placements, connections = setup["parts"], setup["placements"], setup["connections"]
+    run_study(str(setup["path"]), ["src.angle_x=uniform(-20,40)", "rec.loss_scale=uniform(0.5,2)"], 3,
+              str(tmp_path / "u"), band_specs=["5:240"], workers=1, progress=False)
+    rows = _csv_rows(tmp_path / "u" / "samples.csv")
+    assert len(rows) == 3
+    for r in rows:
+        ang = list(placements["src"][1])
+        ang[0] = float(r["src.angle_x_deg"])
+        P = system_reference(parts, dict(placements, src=(placements["src"][0], ang)), connections, "rec",
+                             setup["loads"], GRID, scales={"rec": float(r["rec.loss_scale_1"])})[0]
+        L = _band_db(P, GRID, 5.0, 240.0)
+        got = [float(r[f"{load}.band_5_240hz_power_db_re_1pw"]) for load in ("fr", "fc")]
+        assert np.abs(np.array(got) - L).max() < 1e-8, (got, L)
+
+
+def test_optimiser_optimum_equals_the_reference_at_it(setup, tmp_path):
+    """uci optimise: the objective reported at the optimum (optimum.csv) is the reference band power, both
+    load cases summed energetically, of the system at the reported angle."""
+    from orchestrator.studies.optimise import run_study
+
+    parts, placements, connections = setup["parts"], setup["placements"], setup["connections"]
+    run_study(str(setup["path"]), ["src.angle_z=-60:60"], "power:5:240", str(tmp_path / "o"), maxiter=2,
+              popsize=3, progress=False)
+    for r in _csv_rows(tmp_path / "o" / "optimum.csv")[:2]:
+        ang = list(placements["src"][1])
+        ang[2] = float(r["src.angle_z_deg"])
+        P = system_reference(parts, dict(placements, src=(placements["src"][0], ang)), connections, "rec",
+                             setup["loads"], GRID)[0]
+        L = 10 * np.log10(P[(GRID >= 5.0) & (GRID <= 240.0)].sum() / 1e-12)
+        assert abs(float(r["objective_db_re_1pw"]) - L) < 1e-8, (r, L)
 
 
 def test_turned_placements_compose_with_the_nominal_orientation(setup, monkeypatch):

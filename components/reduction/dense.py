@@ -134,7 +134,8 @@ def _numeric(name: str, K, M, K_eta, eta, loads):
     if K_eta is not None and eta is not None:
         raise InputError(f"component {name!r}: give K_eta or eta, not both (which damping is meant?)")
     if eta is not None:
-        if isinstance(eta, bool) or np.ndim(eta) != 0 or np.iscomplexobj(eta) or not np.isfinite(float(eta)):
+        kind = np.asarray(eta).dtype.kind
+        if isinstance(eta, bool) or np.ndim(eta) != 0 or kind not in "iuf" or not np.isfinite(float(eta)):
             raise InputError(f"component {name!r}: eta = {eta!r} must be one finite real loss factor")
         eta = float(eta)
     if np.iscomplexobj(M):
