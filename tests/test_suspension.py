@@ -179,6 +179,34 @@ def test_orientation_changes_power_by_large_factors(model):
     assert all(r["median_ratio_above_200hz"] > 1.2 for r in rows)
 
 
+def test_orientation_study_does_not_depend_on_how_the_nominal_orientation_is_written(model):
+    """The bushings are axisymmetric about their local z: written with another nominal orientation that
+    differs by a turn about that axis (bushing 1 [0, 0, 90] instead of [0, 0, 0]; bushing 2 R₀ Rz(37°)),
+    the system is the same, and so is every point of the orientation study — each family a true turn about
+    its global axis, R = R_axis(θ) R₀ (regression: θ added to one Euler angle; bushing 1's Ω1x rows changed by
+    up to 9.1× and equalled the old Ω1y rows)."""
+    from components.coupling import angles_of, rotation
+    from orchestrator.studies import orientation
+    from orchestrator.sweep import evaluate_points
+
+    base = dict(model.placements)
+    angles = np.array([20.0, 95.0, 160.0])
+    try:
+        pts, labels = orientation.points(model, angles)
+        ref = evaluate_points(model, pts)
+        p2 = model.placements["bushing2"]
+        for comp, ang in (("bushing1", [0.0, 0.0, 90.0]), ("bushing2", angles_of(p2.R @ rotation([0.0, 0.0, 37.0])))):
+            model.set_parameters(comp, dict(zip(("angle_x", "angle_y", "angle_z"), map(float, ang))))
+        assert not np.allclose(model.placements["bushing2"].angles_deg, p2.angles_deg)
+        pts2, labels2 = orientation.points(model, angles)
+        assert labels2 == labels
+        got = evaluate_points(model, pts2)
+    finally:
+        model.placements = base
+    for key in ("power_total", "power_path"):
+        assert _rel(got[key], ref[key]) < 1e-9, key
+
+
 def test_condensed_re_evaluation_equals_the_full_solve(model):
     """Points that turn one bushing, both bushings, or change the body's loss factor — mixed in one list —
     give the full solve's power and target pressure to 1e-10 when the untouched components are condensed
