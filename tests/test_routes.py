@@ -614,6 +614,44 @@ def test_regression_fmus_take_the_system_files_parameters(tmp_path):
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())
 
 
+BUSHING = """name = "tyre_bushing"
+receiver = "t2"
+connections = [["t1.rim", "b.outer"], ["b.inner", "t2.rim"]]
+[frequencies]
+start = 5.0
+stop = 400.0
+step = 35.0
+[components.t1]
+model = "tyre"
+[components.b]
+model = "bushing"
+placement = {{ position = [0.0, 0.0, 0.0], angles_deg = [25.0, 50.0, -15.0] }}
+parameters = {{ inner_radius = 0.012, outer_radius = 0.022, length = 0.06, n_radial = 3{b} }}
+[components.t2]
+model = "tyre"
+parameters = {{ k_radial = 6.0e5 }}
+[[loads]]
+name = "f"
+component = "t1"
+case = "fy"
+"""
+
+
+@pytest.mark.parametrize("native", [False, True], ids=["pythonfmu", "native"])
+def test_regression_bushing_fmus_take_another_rubber(tmp_path, native):
+    """A bushing FMU built with the default rubber runs a system file's other rubber and loss factor through
+    --fmus (regression: 19 % off — the FMU's own values were used), both FMU kinds, against in process."""
+    from orchestrator.exports import build_system_fmus
+
+    (tmp_path / "a.toml").write_text(BUSHING.format(b=""))
+    build_system_fmus(str(tmp_path / "a.toml"), out=str(tmp_path / "f"), progress=False, native=native)
+    s = tmp_path / "b.toml"
+    s.write_text(BUSHING.format(b=', "rubber.G0" = 6.5e5, loss_scale = 1.3'))
+    P_in, _ = power(s)
+    assert not np.allclose(P_in, power(tmp_path / "a.toml")[0], rtol=1e-2)
+    close(power(s, fmu_dir=str(tmp_path / "f"))[0], P_in, 1e-9)
+
+
 def test_regression_fmu_without_build_record_is_refused_for_a_builtin(tmp_path):
     """An FMU of a built-in component that does not say what it was built from cannot stand in for it."""
     from fmus.build import build_fmu
