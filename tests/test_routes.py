@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from components.errors import InputError
 
@@ -310,6 +311,56 @@ def test_partner_matrix_routes_equal_the_exact_condensation(tmp_path, form):
         assert comp.valid_range_hz[1] >= 1e5, f"{label}: an exact condensation declares a truncation"
         for case in p.loads if label in ("from_matrices", "from_npz") else ():
             close(comp.dynamic_stiffness(f, case)[1], np.array([p.DT(x, case)[1] for x in f]))
+
+
+# derandomized: the same examples on every run (a test that fails once in ten runs is a failing test)
+EXAMPLES = settings(max_examples=40, deadline=None, derandomize=True)
+
+
+@EXAMPLES
+@given(seed=st.integers(0, 2**32 - 1), n_if=st.integers(1, 3), n_int=st.integers(0, 9),
+       complex_loads=st.booleans(), complex_K=st.booleans(), permuted=st.booleans())
+def test_dense_condensation_of_any_partner_part(seed, n_if, n_int, complex_loads, complex_K, permuted):
+    """from_matrices — where every partner route ends — on generated parts: any number of interfaces and
+    internal DOFs, loads real or complex, K_η apart or as K + iK_η, rows in any order: D and T to 1e-9 of
+    the exact condensation, and no truncation declared."""
+    from components.reduction import from_matrices
+
+    rng = np.random.default_rng(seed)
+    ifaces = [(f"i{k}", rng.normal(size=3), random_rotation(rng)) for k in range(n_if)]
+    p = Part(rng, "x", ifaces, n_int, loads=["r"], complex_loads=["c"] if complex_loads else [])
+    n = len(p.K)
+    perm = rng.permutation(n) if permuted else np.arange(n)
+    rows = np.argsort(perm)[:p.nb]
+    S = lambda X: X[np.ix_(perm, perm)]  # noqa: E731
+    loads = {k: v[perm] for k, v in p.loads.items()}
+    if complex_K:
+        c = from_matrices("x", S(p.K + 1j * p.Ke), S(p.M), p.meta(), loads=loads, interface_rows=rows)
+    else:
+        c = from_matrices("x", S(p.K), S(p.M), p.meta(), K_eta=S(p.Ke), loads=loads, interface_rows=rows)
+    f = rng.uniform(0.0, 500.0, size=3)
+    for case in (None, *p.loads):
+        D, T = c.dynamic_stiffness(f, case)
+        ref = [p.DT(x, case) for x in f]
+        close(D, np.array([r[0] for r in ref]))
+        if case is not None:
+            close(T, np.array([r[1] for r in ref]))
+    assert c.valid_range_hz[1] >= 1e5
+
+
+@EXAMPLES
+@given(angles=st.lists(st.floats(-360.0, 360.0), min_size=3, max_size=3), axis=st.sampled_from("xyz"),
+       theta=st.floats(-360.0, 360.0), lock=st.sampled_from([None, 90.0, -90.0]))
+def test_turned_placement_is_the_composed_rotation(angles, axis, theta, lock):
+    """Placement.turned(axis, θ).R = R_axis(θ) R₀ for any nominal angles, gimbal lock (ay = ±90°) included;
+    angles_of recovers angles that reproduce any rotation."""
+    from components.coupling import Placement, angles_of
+
+    if lock is not None:
+        angles[1] = lock
+    p = Placement(np.zeros(3), np.array(angles))
+    assert np.abs(rot(angles_of(p.R)) - p.R).max() < 1e-13
+    assert np.abs(p.turned(axis, theta).R - rot(np.eye(3)["xyz".index(axis)] * theta) @ rot(angles)).max() < 1e-13
 
 
 def test_complex_dmig_and_op4_keep_their_imaginary_part(tmp_path):
