@@ -190,15 +190,34 @@ def build_fmu(component, out_dir, name: str | None = None, native: bool = False,
             xml = model_description(name, identifier, variables, f_range, False, once, version=version, build=build)
         partial = out_dir / f".{name}.partial.fmu"  # renamed into place only when complete
         try:
-            with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
-                z.writestr("modelDescription.xml", xml)
-                for src, arc in files:
-                    z.write(src, arc)
+            _write_zip(partial, xml, files)
             os.replace(partial, dest)
         finally:
             if partial.exists():
                 partial.unlink()
     return dest
+
+
+def _write_zip(path, xml: bytes, files) -> None:
+    """The FMU archive, reproducibly: its GUID a hash of everything it carries (the same part and parameters
+    give the same GUID; any change a new one), entries sorted after modelDescription.xml, a fixed time stamp
+    (1980-01-01, the zip epoch) and mode 0644 (regular file) on every entry."""
+    import uuid
+
+    from .model_description import GUID_PLACEHOLDER
+
+    entries = sorted(((arc, Path(src).read_bytes()) for src, arc in files), key=lambda e: e[0])
+    h = hashlib.sha256(xml)
+    for arc, data in entries:
+        h.update(arc.encode() + b"\0" + hashlib.sha256(data).digest())
+    guid = "{" + str(uuid.UUID(bytes=h.digest()[:16], version=5)) + "}"
+    xml = xml.replace(GUID_PLACEHOLDER.encode(), guid.encode(), 1)
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+        for arc, data in [("modelDescription.xml", xml)] + entries:
+            info = zipfile.ZipInfo(arc, date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o100644 << 16
+            z.writestr(info, data)
 
 
 def _platform() -> str:

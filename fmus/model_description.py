@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import datetime
 import json
-import uuid
 import xml.etree.ElementTree as ET
 import zipfile
 
@@ -17,6 +16,20 @@ def _num(x) -> str:
 
 
 TOOL = "uci-nvh"  # the VendorAnnotations tool name of the build record
+#: the GUID written before the content is known: :func:`fmus.build.build_fmu` replaces it by a hash of the
+#: whole FMU, so the same part and parameters give the same GUID (and a byte-identical FMU)
+GUID_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
+
+
+def generation_time() -> str | None:
+    """``generationDateAndTime`` from ``SOURCE_DATE_EPOCH`` (the reproducible-builds convention), else None:
+    the attribute is optional in FMI 2.0 and a build timestamp would make every build of a part differ."""
+    import os
+
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    if epoch is None or not epoch.strip().isdigit():
+        return None
+    return datetime.datetime.fromtimestamp(int(epoch), datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 def model_description(name: str, identifier: str, variables: list, f_range, native: bool, once_per_process: bool,
@@ -25,12 +38,14 @@ def model_description(name: str, identifier: str, variables: list, f_range, nati
     SourceFiles); ``once_per_process``: the binary cannot host a second instance in one process;
     ``build``: what a built-in component was made from (JSON-able; :func:`build_record`), kept as FMI 2.0
     VendorAnnotations (tool ``uci-nvh``) so that a system can tell whether the FMU matches its file."""
-    root = ET.Element("fmiModelDescription", {
-        "fmiVersion": "2.0", "modelName": name, "guid": "{" + str(uuid.uuid4()) + "}",
-        "description": V.CONVENTIONS, "author": "uci-nvh", "version": version,
-        "generationTool": f"uci-nvh {version} ({'native C' if native else 'pythonfmu'})",
-        "generationDateAndTime": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-        "variableNamingConvention": "structured", "numberOfEventIndicators": "0"})
+    attrs = {"fmiVersion": "2.0", "modelName": name, "guid": GUID_PLACEHOLDER,
+             "description": V.CONVENTIONS, "author": "uci-nvh", "version": version,
+             "generationTool": f"uci-nvh {version} ({'native C' if native else 'pythonfmu'})"}
+    when = generation_time()
+    if when is not None:
+        attrs["generationDateAndTime"] = when
+    attrs.update({"variableNamingConvention": "structured", "numberOfEventIndicators": "0"})
+    root = ET.Element("fmiModelDescription", attrs)
     cs = ET.SubElement(root, "CoSimulation", {
         "modelIdentifier": identifier, "needsExecutionTool": "false" if native else "true",
         "canHandleVariableCommunicationStepSize": "true", "canInterpolateInputs": "false",

@@ -140,6 +140,28 @@ static char *resource_path(const char *uri) {
     return out;
 }
 
+/* The variables' values right after fmi2Instantiate (also what fmi2Reset returns to): the start values of
+ * the model description, the component as its resource describes it. */
+static void instantiated_state(Instance *s) {
+    memset(s->real, 0, sizeof(double) * (size_t)s->nvr);
+    s->real[VR_FREQ] = s->c.f_lo;
+    s->real[VR_FMIN] = s->c.f_lo;
+    s->real[VR_FMAX] = s->c.f_hi;
+    for (int k = 0; k < s->nt; k++) s->real[VR_TUN + k] = s->c.tun_values[k];
+    for (int k = 0; k < s->c.n_if; k++) {
+        for (int j = 0; j < 3; j++) s->real[s->vr_I + 13 * k + 1 + j] = s->c.iface_ref[3 * k + j];
+        for (int j = 0; j < 9; j++) s->real[s->vr_I + 13 * k + 4 + j] = s->c.iface_axes[9 * k + j];
+    }
+    s->load_case = 1;
+    s->time_is_frequency = 0;
+    s->initialized = 0;
+    s->warned_range = 0;
+    s->start_time = 0.0;
+    s->key = 0.0;
+    s->status[0] = 0;
+    s->dirty = 1;
+}
+
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                               const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
     (void)guid, (void)visible, (void)logging;
@@ -167,30 +189,21 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         uci_component_free(&s->c), uci_resource_free(&s->res), free(s->name), free(s);
         return NULL;
     }
-    int n = s->n = s->c.n;
+    s->n = s->c.n;
     s->nt = s->c.n_tun;
     s->vr_tun = VR_TUN;
     s->vr_D = VR_TUN + s->nt;
-    s->vr_T = s->vr_D + 2 * n * n;
-    s->vr_U = s->vr_T + 2 * n;
-    s->vr_F = s->vr_U + 2 * n;
-    s->vr_I = s->vr_F + 2 * n;
+    s->vr_T = s->vr_D + 2 * s->n * s->n;
+    s->vr_U = s->vr_T + 2 * s->n;
+    s->vr_F = s->vr_U + 2 * s->n;
+    s->vr_I = s->vr_F + 2 * s->n;
     s->vr_L = s->vr_I + 13 * s->c.n_if;
     s->nvr = s->vr_L + s->c.n_loads;
     s->vr_V = s->c.kind == UCI_BUSHING ? s->nvr++ : -1;
     s->real = (double *)calloc(s->nvr, sizeof(double));
-    s->D = (cplx *)calloc(n * n, sizeof(cplx));
-    s->T = (cplx *)calloc(n, sizeof(cplx));
-    s->real[VR_FREQ] = s->c.f_lo;
-    s->real[VR_FMIN] = s->c.f_lo;
-    s->real[VR_FMAX] = s->c.f_hi;
-    for (int k = 0; k < s->nt; k++) s->real[VR_TUN + k] = s->c.tun_values[k];
-    for (int k = 0; k < s->c.n_if; k++) {
-        for (int j = 0; j < 3; j++) s->real[s->vr_I + 13 * k + 1 + j] = s->c.iface_ref[3 * k + j];
-        for (int j = 0; j < 9; j++) s->real[s->vr_I + 13 * k + 4 + j] = s->c.iface_axes[9 * k + j];
-    }
-    s->load_case = 1;
-    s->dirty = 1;
+    s->D = (cplx *)calloc(s->n * s->n, sizeof(cplx));
+    s->T = (cplx *)calloc(s->n, sizeof(cplx));
+    instantiated_state(s);
     return s;
 }
 
@@ -226,14 +239,15 @@ fmi2Status fmi2Terminate(fmi2Component c) {
     return fmi2OK;
 }
 
-fmi2Status fmi2Reset(fmi2Component c) {
+fmi2Status fmi2Reset(fmi2Component c) { /* FMI 2.0: back to the state after fmi2Instantiate */
     Instance *s = (Instance *)c;
-    s->initialized = 0;
-    s->dirty = 1;
-    if (s->vr_V >= 0) {
-        char msg[UCI_MSG];
-        uci_set_variants(&s->c, 0, msg);
+    char msg[UCI_MSG];
+    uci_component_free(&s->c); /* tunables, load case and rubber-variant spectra as the resource has them */
+    if (uci_component_init(&s->c, &s->res, msg)) {
+        logf_(s, fmi2Error, "logStatusError", "reset: %s", msg);
+        return fmi2Error;
     }
+    instantiated_state(s);
     return fmi2OK;
 }
 
