@@ -100,3 +100,84 @@ def test_reset_returns_to_the_instantiated_state(tmp_path, kind):
     assert r["changed"]["D_im[1,1]"] != r["fresh"]["D_im[1,1]"]
     diff = {k: (r["after"][k], v) for k, v in r["fresh"].items() if r["after"][k] != v}
     assert not diff, diff
+
+
+HOST_C = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include "fmi2FunctionTypes.h"
+#define DECLARE(P) \
+    fmi2InstantiateTYPE P##fmi2Instantiate; fmi2SetupExperimentTYPE P##fmi2SetupExperiment; \
+    fmi2EnterInitializationModeTYPE P##fmi2EnterInitializationMode; \
+    fmi2ExitInitializationModeTYPE P##fmi2ExitInitializationMode; fmi2SetRealTYPE P##fmi2SetReal; \
+    fmi2GetRealTYPE P##fmi2GetReal; fmi2FreeInstanceTYPE P##fmi2FreeInstance;
+DECLARE(A_)
+DECLARE(B_)
+static void logger(fmi2ComponentEnvironment e, fmi2String n, fmi2Status s, fmi2String c, fmi2String m, ...) {
+    (void)e, (void)s, (void)c;
+    fprintf(stderr, "%s: %s\n", n, m);
+}
+#define RUN(P, uri, vr_d)                                                                                  \
+    do {                                                                                                   \
+        fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};                                     \
+        fmi2Component c = P##fmi2Instantiate(#P, fmi2CoSimulation, "", uri, &cb, fmi2False, fmi2False);   \
+        if (!c) return 1;                                                                                  \
+        P##fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0);                                    \
+        P##fmi2EnterInitializationMode(c);                                                                 \
+        P##fmi2ExitInitializationMode(c);                                                                  \
+        fmi2ValueReference f = 0, d = (fmi2ValueReference)atoi(vr_d);                                      \
+        fmi2Real hz = atof(argv[5]), out;                                                                  \
+        P##fmi2SetReal(c, &f, 1, &hz);                                                                     \
+        P##fmi2GetReal(c, &d, 1, &out);                                                                    \
+        printf("%s %.17g\n", #P, out);                                                                     \
+        P##fmi2FreeInstance(c);                                                                            \
+    } while (0)
+int main(int argc, char **argv) {
+    if (argc != 6) return 2;
+    RUN(A_, argv[1], argv[3]);
+    RUN(B_, argv[2], argv[4]);
+    return 0;
+}
+"""
+
+
+def test_two_native_fmus_sources_link_into_one_binary(tmp_path):
+    """Source-code FMUs: the sources/ of two of our native FMUs compiled into one program with two
+    FMI2_FUNCTION_PREFIXes (FMI 2.0 §2.1.1) link — every helper is static or prefixed — and each instance
+    gives its own part's D."""
+    import shutil
+    import subprocess
+
+    from fmpy import read_model_description
+
+    from fmus.build import build_fmu
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("no C compiler")
+    parts = {"A_": _part(), "B_": _part(loss_scale=2.0)}
+    objs, args, expected = [], [], []
+    for prefix, comp in parts.items():
+        fmu = build_fmu(comp, tmp_path / prefix, "part", native=True)
+        d = tmp_path / f"{prefix}x"
+        with zipfile.ZipFile(fmu) as z:
+            z.extractall(d)
+        for src in sorted((d / "sources").glob("*.c")):
+            obj = tmp_path / f"{prefix}{src.stem}.o"
+            subprocess.run([cc, "-std=c99", "-O1", "-c", f"-DFMI2_FUNCTION_PREFIX={prefix}", f"-I{d / 'sources'}",
+                            str(src), "-o", str(obj)], check=True)
+            objs.append(str(obj))
+        vr = {v.name: v.valueReference for v in read_model_description(str(fmu)).modelVariables}
+        args.append((d / "resources").as_uri())
+        expected.append((vr["D_im[2,3]"], comp.dynamic_stiffness([123.0])[0][0, 1, 2].imag))
+    (tmp_path / "host.c").write_text(HOST_C)
+    proc = subprocess.run([cc, "-std=c99", str(tmp_path / "host.c"), *objs, f"-I{tmp_path / 'A_x' / 'sources'}",
+                           "-lm", "-o", str(tmp_path / "host")], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    run = subprocess.run([str(tmp_path / "host"), *args, str(expected[0][0]), str(expected[1][0]), "123"],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    got = dict(ln.split() for ln in run.stdout.splitlines())
+    for (prefix, _), (_, want) in zip(parts.items(), expected):
+        assert abs(float(got[prefix]) - want) <= 1e-12 * abs(want)
+    assert expected[0][1] != expected[1][1]

@@ -151,8 +151,9 @@ static char **split(char *s, int *count) {
     for (char *p = s; *p; p++) n += *p == '\n';
     char **out = (char **)calloc(n ? n : 1, sizeof(char *));
     int k = 0;
+    out[0] = s; /* also for no names: freed with out[0] */
     if (n) {
-        out[k++] = s;
+        k++;
         for (char *p = s; *p; p++)
             if (*p == '\n') {
                 *p = 0;

@@ -14,6 +14,22 @@
 
 #define UCI_MSG 512
 
+/* Source-code FMUs: with FMI2_FUNCTION_PREFIX (FMI 2.0 §2.1.1, set by a host that links several FMUs'
+   sources into one binary) the core's entry points carry the same prefix as the fmi2 functions, so two of
+   our FMUs' sources link together; everything else in the sources is static. */
+#ifdef FMI2_FUNCTION_PREFIX
+#define UCI_PASTE_(a, b) a##b
+#define UCI_PASTE(a, b) UCI_PASTE_(a, b)
+#define uci_resource_load UCI_PASTE(FMI2_FUNCTION_PREFIX, uci_resource_load)
+#define uci_resource_free UCI_PASTE(FMI2_FUNCTION_PREFIX, uci_resource_free)
+#define uci_component_init UCI_PASTE(FMI2_FUNCTION_PREFIX, uci_component_init)
+#define uci_component_free UCI_PASTE(FMI2_FUNCTION_PREFIX, uci_component_free)
+#define uci_set_tunable UCI_PASTE(FMI2_FUNCTION_PREFIX, uci_set_tunable)
+#define uci_set_load UCI_PASTE(FMI2_FUNCTION_PREFIX, uci_set_load)
+#define uci_set_variants UCI_PASTE(FMI2_FUNCTION_PREFIX, uci_set_variants)
+#define uci_line UCI_PASTE(FMI2_FUNCTION_PREFIX, uci_line)
+#endif
+
 /* complex numbers by hand: C99's complex.h is not available in every C compiler (MSVC), and GCC's complex
    multiply calls a library routine per product unless told otherwise */
 typedef struct {
