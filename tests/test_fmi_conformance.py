@@ -181,3 +181,72 @@ def test_two_native_fmus_sources_link_into_one_binary(tmp_path):
     for (prefix, _), (_, want) in zip(parts.items(), expected):
         assert abs(float(got[prefix]) - want) <= 1e-12 * abs(want)
     assert expected[0][1] != expected[1][1]
+
+
+URI_SCRIPT = r"""
+import json, sys, urllib.parse, zipfile, os
+from ctypes import byref
+from fmpy import read_model_description
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE,
+                       fmi2CallbackFreeMemoryTYPE, fmi2CoSimulation, calloc, free)
+from fmpy.logging import addLoggerProxy
+path, root = sys.argv[1], sys.argv[2]
+md = read_model_description(path)
+d = os.path.join(root, "d é x", "unzipped")
+with zipfile.ZipFile(path) as z:
+    z.extractall(d)
+res = os.path.join(d, "resources")
+quoted = urllib.parse.quote(res)
+messages = []
+def log(env, name, status, category, message):
+    messages.append([status, category.decode() if category else None, message.decode()])
+cb = fmi2CallbackFunctions()
+cb.logger = fmi2CallbackLoggerTYPE(log)
+cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+addLoggerProxy(byref(cb))
+vr = {v.name: v.valueReference for v in md.modelVariables}
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier)
+good = {"file:///": "file://" + quoted, "file://localhost/": "file://localhost" + quoted, "file:/": "file:" + quoted,
+        "trailing slash": "file://" + quoted + "/", "upper-case escapes": "file://" + quoted.replace("%c3%a9", "%C3%A9")}
+bad = {"http": "http://example.com/resources", "other host": "file://otherhost" + quoted,
+       "bad escape": "file://" + quoted + "%ZZ", "missing folder": "file:///no/such/folder/resources"}
+out = {"good": {}, "bad": {}}
+for label, uri in list(good.items()) + list(bad.items()):
+    messages.clear()
+    c = fmu.fmi2Instantiate(label.encode(), fmi2CoSimulation, md.guid.encode(), uri.encode(), byref(cb), 0, 0)
+    if not c:
+        out["bad" if label in bad else "good"][label] = {"null": True, "messages": list(messages)}
+        continue
+    fmu.component = c
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.setReal([vr["frequency"]], [50.0])
+    value = fmu.getReal([vr["D_re[1,1]"]])[0]
+    fmu.terminate()
+    fmu.fmi2FreeInstance(c)  # not freeInstance(): that unloads the library too
+    out["bad" if label in bad else "good"][label] = {"null": False, "D": value}
+print("RESULT " + json.dumps(out), flush=True)
+"""
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_every_legal_resource_uri_form_and_a_clear_refusal_of_the_rest(tmp_path, kind):
+    """FMI 2.0 resource locations: file:///, file://localhost/ and file:/ forms, percent-escapes of a folder
+    with a space and a non-ASCII name, a trailing slash — the same D; a URI that is no local file, a bad
+    escape or a missing folder — a NULL instance with a logged message and a category, never a crash
+    (regression: the pythonfmu kind handled file:// and %20 only and crashed the host with SIGSEGV)."""
+    from fmus.build import build_fmu
+
+    path = build_fmu(_part(), tmp_path / "fmu", "part", native=kind == "native")
+    r = run_script(URI_SCRIPT, path, tmp_path)
+    want = _part().dynamic_stiffness([50.0])[0][0, 0, 0].real
+    for label, g in r["good"].items():
+        assert not g["null"], (label, g)
+        assert abs(g["D"] - want) <= 1e-12 * abs(want), label
+    for label, b in r["bad"].items():
+        assert b["null"], label
+        assert b["messages"] and all(cat for _, cat, _ in b["messages"]), (label, b)
+        assert any(st >= 3 for st, _, _ in b["messages"]), (label, b)
+    assert "not a local file URI" in r["bad"]["http"]["messages"][0][2]

@@ -118,24 +118,45 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const 
     return fmi2OK;
 }
 
-static char *resource_path(const char *uri) {
+/* The local path of resources/component.res from an FMI 2.0 resource location (a file URI, RFC 8089):
+ * file:///path, file://localhost/path or file:/path, percent-escapes decoded (spaces, non-ASCII names as
+ * UTF-8), a Windows drive letter kept (file:///C:/x -> C:/x). NULL (and why in msg) for anything else. */
+static int hexval(char c) {
+    return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+}
+
+static char *resource_path(const char *uri, char *msg) {
     const char *p = uri;
     if (strncmp(p, "file:///", 8) == 0) p += 7;
     else if (strncmp(p, "file://localhost/", 17) == 0) p += 16;
-    else if (strncmp(p, "file:/", 6) == 0) p += 5;
+    else if (strncmp(p, "file:/", 6) == 0 && strncmp(p, "file://", 7) != 0) p += 5;
+    else {
+        snprintf(msg, UCI_MSG, "resource location '%.200s' is not a local file URI (file:///path, "
+                 "file://localhost/path or file:/path)", uri);
+        return NULL;
+    }
     size_t len = strlen(p);
     char *out = (char *)malloc(len + 32);
+    if (!out) return snprintf(msg, UCI_MSG, "out of memory"), NULL;
     size_t k = 0;
     for (size_t i = 0; i < len; i++) { /* percent-decoding */
-        if (p[i] == '%' && i + 2 < len) {
-            char hex[3] = {p[i + 1], p[i + 2], 0};
-            out[k++] = (char)strtol(hex, NULL, 16);
-            i += 2;
-        } else {
+        if (p[i] != '%') {
             out[k++] = p[i];
+            continue;
         }
+        int hi = i + 2 < len ? hexval(p[i + 1]) : -1, lo = i + 2 < len ? hexval(p[i + 2]) : -1;
+        if (hi < 0 || lo < 0 || (hi == 0 && lo == 0)) {
+            snprintf(msg, UCI_MSG, "resource location '%.200s' has a malformed percent-escape", uri);
+            free(out);
+            return NULL;
+        }
+        out[k++] = (char)(16 * hi + lo);
+        i += 2;
     }
-    while (k > 0 && out[k - 1] == '/') k--;
+    out[k] = 0;
+    if (k >= 3 && out[0] == '/' && ((out[1] >= 'A' && out[1] <= 'Z') || (out[1] >= 'a' && out[1] <= 'z')) && out[2] == ':')
+        memmove(out, out + 1, k--); /* /C:/x -> C:/x */
+    while (k > 1 && out[k - 1] == '/') k--;
     strcpy(out + k, "/component.res");
     return out;
 }
@@ -181,8 +202,8 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         return NULL;
     }
     char msg[UCI_MSG];
-    char *path = resource_path(resources);
-    int bad = uci_resource_load(&s->res, path, msg) || uci_component_init(&s->c, &s->res, msg);
+    char *path = resource_path(resources, msg);
+    int bad = !path || uci_resource_load(&s->res, path, msg) || uci_component_init(&s->c, &s->res, msg);
     free(path);
     if (bad) {
         logf_(s, fmi2Error, "logStatusError", "%s", msg);

@@ -33,7 +33,8 @@ public:
 
     void log(fmi2Status s, const std::string& category, const std::string& message)
     {
-        if (debugLogging_) {
+        // errors reach the host whether or not it asked for debug logging (a NULL fmi2Instantiate must say why)
+        if (debugLogging_ || s == fmi2Error || s == fmi2Fatal) {
             if (categories_.empty() || std::find(categories_.begin(), categories_.end(), category) != categories_.end()) {
                 debugLog(s, category, message);
             }

@@ -147,7 +147,13 @@ public:
             if (sys_path == nullptr) {
                 handle_py_exception("[ctor] PyObject_GetAttrString", gilState);
             }
-            int success = PyList_Insert(sys_path, 0, PyUnicode_FromString(resourceLocation().c_str()));
+            PyObject* pPath = PyUnicode_DecodeFSDefault(resourceLocation().c_str());
+            if (pPath == nullptr) {
+                Py_DECREF(sys_path);
+                handle_py_exception("[ctor] resource path", gilState);
+            }
+            int success = PyList_Insert(sys_path, 0, pPath);
+            Py_DECREF(pPath);
 
             Py_DECREF(sys_path);
             if (success != 0) {
@@ -159,6 +165,9 @@ public:
             pClass_ = findClass(resourceLocation(), moduleName);
             if (pClass_ == nullptr) {
                 handle_py_exception("[ctor] findClass", gilState);
+                PyGILState_Release(gilState); // no Python exception: the module file was not found or read
+                throw fatal_error("cannot read the slave module " + resourceLocation() + "/" + moduleName +
+                    ".py (resources/slavemodule.txt names it)");
             }
 
             initialize(gilState);

@@ -4,6 +4,7 @@
 #include "fmi/fmi2Functions.h"
 #include "fmu_except.hpp"
 
+#include <cctype>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -25,8 +26,12 @@ public:
 protected:
     void debugLog(fmi2Status s, const std::string& category, const std::string& message) override
     {
-        f_->logger(f_->componentEnvironment, instanceName_.c_str(),
-            s, category.empty() ? nullptr : category.c_str(), message.c_str());
+        if (f_ == nullptr || f_->logger == nullptr) return;
+        // the message is an argument, never the format (a '%' in it is text); a category always
+        const char* cat = !category.empty() ? category.c_str()
+            : (s == fmi2Error || s == fmi2Fatal || s == fmi2Discard) ? "logStatusError"
+            : s == fmi2Warning ? "logStatusWarning" : "logAll";
+        f_->logger(f_->componentEnvironment, instanceName_.c_str(), s, cat, "%s", message.c_str());
     }
 
 private:
@@ -49,6 +54,55 @@ struct Fmi2Component
     std::unique_ptr<pythonfmu::SlaveInstance> slave;
     std::unique_ptr<Fmi2Logger> logger;
 };
+
+// The local path of an FMI 2.0 resource location (a file URI, RFC 8089): file:///path,
+// file://localhost/path and file:/path, percent-escapes decoded (spaces, non-ASCII names as UTF-8), a
+// Windows drive letter kept (file:///C:/x -> C:/x); anything else is refused with the reason.
+std::optional<std::string> resourcePath(const char* uri, std::string& why)
+{
+    if (uri == nullptr) {
+        why = "no resource location given: the FMU needs its resources folder";
+        return std::nullopt;
+    }
+    std::string u(uri), rest;
+    if (u.rfind("file:///", 0) == 0) {
+        rest = u.substr(7);
+    } else if (u.rfind("file://localhost/", 0) == 0) {
+        rest = u.substr(16);
+    } else if (u.rfind("file:/", 0) == 0 && u.rfind("file://", 0) != 0) {
+        rest = u.substr(5);
+    } else {
+        why = "resource location '" + u + "' is not a local file URI (file:///path, file://localhost/path or file:/path)";
+        return std::nullopt;
+    }
+    std::string path;
+    for (std::size_t i = 0; i < rest.size(); i++) {
+        if (rest[i] != '%') {
+            path += rest[i];
+            continue;
+        }
+        auto hex = [](char c) {
+            return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+        };
+        const bool room = i + 2 < rest.size();
+        const int hi = room ? hex(rest[i + 1]) : -1, lo = room ? hex(rest[i + 2]) : -1;
+        if (hi < 0 || lo < 0) {
+            why = "resource location '" + u + "' has a malformed percent-escape";
+            return std::nullopt;
+        }
+        path += static_cast<char>(16 * hi + lo);
+        i += 2;
+    }
+    if (path.size() >= 3 && path[0] == '/' && std::isalpha(static_cast<unsigned char>(path[1])) && path[2] == ':') {
+        path.erase(0, 1); // /C:/x -> C:/x
+    }
+    while (path.size() > 1 && path.back() == '/') path.pop_back();
+    if (path.find('\0') != std::string::npos) {
+        why = "resource location '" + u + "' decodes to a path with a NUL byte";
+        return std::nullopt;
+    }
+    return path;
+}
 
 } // namespace
 
@@ -82,20 +136,14 @@ fmi2Component fmi2Instantiate(fmi2String instanceName,
     fmi2Boolean loggingOn)
 {
 
-    // Convert URI %20 to space
-    auto resources = std::regex_replace(std::string(fmuResourceLocation), std::regex("%20"), " ");
-    const auto find = resources.find("file://");
-
-    if (find != std::string::npos) {
-#ifdef _MSC_VER
-        resources.replace(find, 8, "");
-#else
-        resources.replace(find, 7, "");
-#endif
-    }
-
-    auto logger = std::make_unique<Fmi2Logger>(instanceName, functions);
+    auto logger = std::make_unique<Fmi2Logger>(instanceName != nullptr ? instanceName : "", functions);
     logger->setDebugLogging(loggingOn);
+    std::string why;
+    const auto resources = resourcePath(fmuResourceLocation, why);
+    if (!resources) {
+        logger->log(fmi2Error, why);
+        return nullptr;
+    }
 
     try {
 
@@ -103,7 +151,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName,
             {logger.get(),
                 visible == fmi2True,
                 instanceName,
-                resources,
+                *resources,
                 nullptr});
 
         auto component = std::make_unique<Fmi2Component>(std::move(instance), std::move(logger));
