@@ -52,7 +52,8 @@ CONVENTIONS = ("UCI component (undeformed coupling interfaces): every interface 
                "input frequency [Hz] the outputs D (interface dynamic stiffness) and T (internal loads of the "
                "selected load case) satisfy F = D U + T (F: forces/moments the surroundings apply to the component "
                "at its interfaces, U: interface motion); D = D^T, Im D >= 0 for a passive component. With "
-               "time_is_frequency = true the communication time is the frequency: a time sweep is a frequency sweep.")
+               "time_is_frequency = true (the default) the communication time is the frequency: a time sweep - the "
+               "default experiment - is a frequency sweep.")
 
 
 @dataclass(frozen=True)
@@ -126,8 +127,9 @@ def table(n: int, interfaces, loads, tunables: dict, f_range, variants: bool = F
     v = [Var(FREQUENCY, "Real", "input", "continuous", float(f_range[0]), "Hz",
              f"frequency [Hz] of the outputs; declared validity {f_range[0]:g} … {f_range[1]:g} Hz", min=0.0),
          Var(FREQUENCY_ECHO, "Real", *out, None, "Hz", "the frequency the outputs belong to", "calculated"),
-         Var(TIME_IS_FREQUENCY, "Boolean", "parameter", "fixed", False, None,
-             "use the communication time as the frequency (a master's time sweep is a frequency sweep)"),
+         Var(TIME_IS_FREQUENCY, "Boolean", "parameter", "fixed", True, None,
+             "use the communication time as the frequency: a plain simulation of the default experiment is the "
+             "spectrum (default true; false to drive the frequency input across steps)"),
          Var(STATUS, "String", "output", "discrete", None, None,
              "why the last parameter value was refused or a line could not be computed (empty: none)", "calculated"),
          Var(N_INTERFACES, "Integer", "parameter", "fixed", len(interfaces), None, "number of interfaces (6 DOFs each)"),

@@ -84,7 +84,9 @@ start(b)
 fresh = snapshot(b)
 for f in (a, b):
     f.terminate(); f.freeInstance()
-print("RESULT " + json.dumps({"after": after, "fresh": fresh, "changed": changed}), flush=True)
+conv = {"Real": float, "Integer": int, "Boolean": lambda x: x in ("true", "1", True), "String": str}
+starts = {v.name: conv[v.type](v.start) for v in md.modelVariables if v.start is not None}
+print("RESULT " + json.dumps({"after": after, "fresh": fresh, "changed": changed, "starts": starts}), flush=True)
 """
 
 
@@ -100,6 +102,11 @@ def test_reset_returns_to_the_instantiated_state(tmp_path, kind):
     assert r["changed"]["D_im[1,1]"] != r["fresh"]["D_im[1,1]"]
     diff = {k: (r["after"][k], v) for k, v in r["fresh"].items() if r["after"][k] != v}
     assert not diff, diff
+    # and a fresh instance holds the model description's start values (initial = exact; the frequency input
+    # is the start time once initialised with time_is_frequency true)
+    starts = dict(r["starts"], frequency=3.0)
+    wrong = {k: (r["fresh"][k], v) for k, v in starts.items() if r["fresh"][k] != v}
+    assert not wrong, wrong
 
 
 HOST_C = r"""
@@ -250,3 +257,29 @@ def test_every_legal_resource_uri_form_and_a_clear_refusal_of_the_rest(tmp_path,
         assert b["messages"] and all(cat for _, cat, _ in b["messages"]), (label, b)
         assert any(st >= 3 for st, _, _ in b["messages"]), (label, b)
     assert "not a local file URI" in r["bad"]["http"]["messages"][0][2]
+
+
+SIMULATE_SCRIPT = """
+import json, sys
+from fmpy import simulate_fmu
+r = simulate_fmu(sys.argv[1], output=["D_re[1,1]", "D_im[2,3]", "frequency_echo"])
+print("RESULT " + json.dumps({k: r[k].tolist() for k in ("time", "D_re[1,1]", "D_im[2,3]", "frequency_echo")}),
+      flush=True)
+"""
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_plain_simulate_gives_the_spectrum(tmp_path, kind):
+    """fmpy simulate with nothing set: the default experiment (time_is_frequency true by default) sweeps the
+    frequency, so each output row is D at its time as frequency (regression: 1000 identical rows of D at
+    0 Hz)."""
+    from fmus.build import build_fmu
+
+    part = _part()
+    r = run_script(SIMULATE_SCRIPT, build_fmu(part, tmp_path, "part", native=kind == "native"))
+    t = np.array(r["time"])
+    assert t[0] == 1.0 and t[-1] == 1000.0 and len(t) == 1000
+    assert np.array_equal(np.array(r["frequency_echo"]), t)
+    D = part.dynamic_stiffness(t[::97])[0]
+    assert np.abs(np.array(r["D_re[1,1]"])[::97] - D[:, 0, 0].real).max() <= 1e-12 * np.abs(D[:, 0, 0]).max()
+    assert np.abs(np.array(r["D_im[2,3]"])[::97] - D[:, 1, 2].imag).max() <= 1e-12 * np.abs(D[:, 1, 2]).max()

@@ -232,7 +232,7 @@ def test_signal_interface_force_is_D_u_plus_T(block, fmus, kind):
     n = block.n_dofs
     rng = np.random.default_rng(3)
     u = rng.normal(size=n) * 1e-6 + 1j * rng.normal(size=n) * 1e-6
-    start = {"frequency": 250.0}
+    start = {"frequency": 250.0, "time_is_frequency": False}  # the frequency driven as an input, not the time
     start.update({f"u_re[{i + 1}]": u[i].real for i in range(n)})
     start.update({f"u_im[{i + 1}]": u[i].imag for i in range(n)})
     out = [f"F_{p}[{i + 1}]" for p in ("re", "im") for i in range(n)]

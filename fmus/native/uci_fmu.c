@@ -174,7 +174,7 @@ static void instantiated_state(Instance *s) {
         for (int j = 0; j < 9; j++) s->real[s->vr_I + 13 * k + 4 + j] = s->c.iface_axes[9 * k + j];
     }
     s->load_case = 1;
-    s->time_is_frequency = 0;
+    s->time_is_frequency = 1; /* its start value (fmus/variables.py): a plain simulation is the spectrum */
     s->initialized = 0;
     s->warned_range = 0;
     s->start_time = 0.0;
