@@ -283,3 +283,27 @@ def test_a_plain_simulate_gives_the_spectrum(tmp_path, kind):
     D = part.dynamic_stiffness(t[::97])[0]
     assert np.abs(np.array(r["D_re[1,1]"])[::97] - D[:, 0, 0].real).max() <= 1e-12 * np.abs(D[:, 0, 0]).max()
     assert np.abs(np.array(r["D_im[2,3]"])[::97] - D[:, 1, 2].imag).max() <= 1e-12 * np.abs(D[:, 1, 2]).max()
+
+
+def test_native_binary_loads_on_an_old_glibc(tmp_path):
+    """The native linux64 binary needs no glibc symbol newer than GLIBC_2.17 (RHEL 7/8/9, Ubuntu 18.04+ and
+    the CAE machines partners run): checked with objdump -T on the FMU's binary (regression: hypot@GLIBC_2.35,
+    log and pow @GLIBC_2.29)."""
+    import re
+    import shutil
+    import subprocess
+
+    from fmus.build import build_fmu
+
+    objdump = shutil.which("objdump")
+    if objdump is None:
+        pytest.skip("objdump (binutils) is not installed")
+    fmu = build_fmu(_part(), tmp_path, "part", native=True)
+    with zipfile.ZipFile(fmu) as z:
+        lib = tmp_path / "lib.so"
+        lib.write_bytes(z.read(next(n for n in z.namelist() if n.startswith("binaries/linux64/"))))
+    table = subprocess.run([objdump, "-T", str(lib)], capture_output=True, text=True, check=True).stdout
+    versions = {tuple(map(int, v.split("."))): sym for v, sym in re.findall(r"GLIBC_([\d.]+)\)?\s+(\S+)", table)}
+    assert versions, table[:500]
+    newest = max(versions)
+    assert newest <= (2, 17), f"{versions[newest]} needs GLIBC_{'.'.join(map(str, newest))}"

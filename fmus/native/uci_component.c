@@ -6,6 +6,22 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* An old glibc baseline: built on a new glibc, log, pow (2.29) and hypot (2.35) bind to their newest
+   symbol versions and the binary refuses to load on RHEL 8/9 or Ubuntu 20.04. The original versions
+   (x86-64: GLIBC_2.2.5, aarch64: GLIBC_2.17) compute the same functions; no symbol newer than GLIBC_2.17
+   remains (tests/test_fmi_conformance.py checks with objdump). */
+#if defined(__GLIBC__) && !defined(UCI_NEWEST_GLIBC)
+#if defined(__x86_64__)
+__asm__(".symver log,log@GLIBC_2.2.5");
+__asm__(".symver pow,pow@GLIBC_2.2.5");
+__asm__(".symver hypot,hypot@GLIBC_2.2.5");
+#elif defined(__aarch64__)
+__asm__(".symver log,log@GLIBC_2.17");
+__asm__(".symver pow,pow@GLIBC_2.17");
+__asm__(".symver hypot,hypot@GLIBC_2.17");
+#endif
+#endif
+
 #define PI 3.14159265358979323846
 
 static cplx C(double re, double im) {
