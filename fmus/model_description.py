@@ -95,13 +95,23 @@ def model_description(name: str, identifier: str, variables: list, f_range, nati
     ms = ET.SubElement(root, "ModelStructure")
     out = [k + 1 for k, v in enumerate(variables) if v.causality == "output"]
     outputs = ET.SubElement(ms, "Outputs")
-    for i in out:
-        ET.SubElement(outputs, "Unknown", {"index": str(i)})
+    for i in out:  # the inputs each output depends on: D, T and the rest the frequency, F = D u + T also u
+        ET.SubElement(outputs, "Unknown", {"index": str(i), "dependencies": " ".join(map(str, _inputs_of(variables, i)))})
     init = ET.SubElement(ms, "InitialUnknowns")
     for i in out:
         ET.SubElement(init, "Unknown", {"index": str(i)})
     ET.indent(root)
     return ET.tostring(root, xml_declaration=True, encoding="UTF-8")
+
+
+def _inputs_of(variables, index: int) -> list[int]:
+    """1-based indices of the inputs output ``index`` (1-based) depends on (FMI 2.0 ModelStructure): the
+    frequency for every output, and the interface motion u for F = D u + T."""
+    inputs = [k + 1 for k, v in enumerate(variables) if v.causality == "input"]
+    freq = [k for k in inputs if variables[k - 1].name == V.FREQUENCY]
+    if variables[index - 1].name.startswith(("F_re[", "F_im[")):
+        return inputs
+    return freq
 
 
 def build_record(fmu_path) -> dict | None:

@@ -118,6 +118,18 @@ def _stiffness_unit(i: int, j: int) -> str:
         (i % 6 >= 3, j % 6 >= 3)]
 
 
+FORCE_NAMES = ("fx", "fy", "fz", "mx", "my", "mz")  # the force/moment of each interface DOF
+MOTION_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
+
+
+def _force(interfaces, i: int) -> str:
+    return f"{interfaces[i // 6][0]}.{FORCE_NAMES[i % 6]}"
+
+
+def _motion(interfaces, j: int) -> str:
+    return f"{interfaces[j // 6][0]}.{MOTION_NAMES[j % 6]}"
+
+
 def table(n: int, interfaces, loads, tunables: dict, f_range, variants: bool = False) -> list[Var]:
     """The FMU's variables in value-reference order (module docstring). ``interfaces``: [(name, ref (3,),
     axes (3, 3))]; ``loads``: load-case names; ``tunables``: {name: start value}; ``f_range``: the declared
@@ -147,21 +159,24 @@ def table(n: int, interfaces, loads, tunables: dict, f_range, variants: bool = F
         for i in range(n):
             for j in range(n):
                 v.append(Var(f"D_{part}[{i + 1},{j + 1}]", "Real", *out, None, _stiffness_unit(i, j),
-                             f"{what} part of the interface dynamic stiffness D(f), row {i + 1} (force), column "
-                             f"{j + 1} (motion); F = D U + T, {dof}", "calculated"))
+                             f"{what} part of D(f): {_force(interfaces, i)} per {_motion(interfaces, j)} "
+                             f"[{_stiffness_unit(i, j)}] (row {i + 1}, column {j + 1}); F = D U + T, {dof}",
+                             "calculated"))
     for part, what in (("re", "real"), ("im", "imaginary")):
         for i in range(n):
             v.append(Var(f"T_{part}[{i + 1}]", "Real", *out, None, _dof_unit(i, "F"),
-                         f"{what} part of the internal load T(f) of the selected load case, DOF {i + 1}; {dof}",
-                         "calculated"))
+                         f"{what} part of the internal load T(f) of the selected load case: {_force(interfaces, i)} "
+                         f"[{_dof_unit(i, 'F')}] (DOF {i + 1}); {dof}", "calculated"))
     for part, what in (("re", "real"), ("im", "imaginary")):
         for i in range(n):
             v.append(Var(f"u_{part}[{i + 1}]", "Real", "input", "continuous", 0.0, _dof_unit(i, "u"),
-                         f"{what} part of the interface motion U, DOF {i + 1} (for signal-based masters); {dof}"))
+                         f"{what} part of the interface motion U: {_motion(interfaces, i)} [{_dof_unit(i, 'u')}] "
+                         f"(DOF {i + 1}; for signal-based masters); {dof}"))
     for part, what in (("re", "real"), ("im", "imaginary")):
         for i in range(n):
             v.append(Var(f"F_{part}[{i + 1}]", "Real", *out, None, _dof_unit(i, "F"),
-                         f"{what} part of F = D u + T, DOF {i + 1}; {dof}", "calculated"))
+                         f"{what} part of F = D u + T: {_force(interfaces, i)} [{_dof_unit(i, 'F')}] (DOF {i + 1}); "
+                         f"{dof}", "calculated"))
     for k, (name, ref, axes) in enumerate(interfaces):
         v.append(Var(interface_name(k), "String", "parameter", "fixed", str(name), None, f"name of interface {k + 1}"))
         for c in range(3):

@@ -307,3 +307,26 @@ def test_native_binary_loads_on_an_old_glibc(tmp_path):
     assert versions, table[:500]
     newest = max(versions)
     assert newest <= (2, 17), f"{versions[newest]} needs GLIBC_{'.'.join(map(str, newest))}"
+
+
+def test_model_structure_and_descriptions_say_what_each_entry_is(tmp_path):
+    """ModelStructure declares the true dependencies (D, T on the frequency only; F = D u + T on the frequency
+    and every u), and each matrix entry's description names its interfaces and DOFs with the unit
+    (D_re[7,1]: b.fx per a.ux [N/m])."""
+    from fmpy import read_model_description
+
+    from components.reduction import from_matrices
+    from fmus.build import build_fmu
+
+    rng = np.random.default_rng(1)
+    A = rng.normal(size=(14, 14))
+    c = from_matrices("two", 1e6 * (A @ A.T / 14 + np.eye(14)), 0.1 * np.eye(14),
+                      [{"name": "a", "ref_point": [0.0, 0.0, 0.0]}, {"name": "b", "ref_point": [0.3, 0.0, 0.0]}],
+                      eta=0.02)
+    md = read_model_description(str(build_fmu(c, tmp_path, "two")))
+    var = {v.name: v for v in md.modelVariables}
+    deps = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
+    assert deps["D_re[7,1]"] == {"frequency"} and deps["T_im[3]"] == {"frequency"}
+    assert deps["F_re[2]"] == {"frequency"} | {f"u_{p}[{i}]" for p in ("re", "im") for i in range(1, 13)}
+    assert "b.fx per a.ux [N/m]" in var["D_re[7,1]"].description
+    assert "a.mz per b.ry [N.m/rad]" in var["D_im[6,11]"].description
