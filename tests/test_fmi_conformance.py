@@ -1,4 +1,6 @@
-"""FMI 2.0 rules our component FMUs rely on, tested on both kinds: reproducible archives and fmi2Reset."""
+"""FMI 2.0 rules our component FMUs rely on, tested on both kinds: reproducible archives, fmi2Reset and start
+values, every resource-URI form, a plain simulate giving the spectrum, the model structure and descriptions,
+documentation and licences inside, two native FMUs' sources in one binary, the glibc baseline."""
 import zipfile
 
 import numpy as np
@@ -330,3 +332,19 @@ def test_model_structure_and_descriptions_say_what_each_entry_is(tmp_path):
     assert deps["F_re[2]"] == {"frequency"} | {f"u_{p}[{i}]" for p in ("re", "im") for i in range(1, 13)}
     assert "b.fx per a.ux [N/m]" in var["D_re[7,1]"].description
     assert "a.mz per b.ry [N.m/rad]" in var["D_im[6,11]"].description
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_fmu_carries_its_documentation_and_licences(tmp_path, kind):
+    """documentation/index.html (FMI 2.0: the FMU's documentation entry point) states the contract of this
+    component — conventions, every interface with its reference point and axes, load cases, tunables, the
+    declared range, how a host runs it — and the licence texts of what the FMU carries are inside."""
+    from fmus.build import build_fmu
+
+    with zipfile.ZipFile(build_fmu(_part(), tmp_path, "part", native=kind == "native")) as z:
+        page = z.read("documentation/index.html").decode()
+        names = set(z.namelist())
+    for text in ("F = D U + T", "exp(+i omega t)", "<td>a</td>", "1: one, 2: two", "loss_scale", "time_is_frequency"):
+        assert text in page, text
+    assert "documentation/licenses/FMI-2.0-headers.txt" in names
+    assert ("documentation/licenses/pythonfmu-MIT.txt" in names) == (kind == "pythonfmu")
