@@ -200,9 +200,11 @@ class Model:
 
 # -- the slave ------------------------------------------------------------------------------------------------
 
-_CAUSALITY = {"input": Fmi2Causality.input, "output": Fmi2Causality.output, "parameter": Fmi2Causality.parameter}
+_CAUSALITY = {"input": Fmi2Causality.input, "output": Fmi2Causality.output, "parameter": Fmi2Causality.parameter,
+              "local": Fmi2Causality.local}
 _VARIABILITY = {"continuous": Fmi2Variability.continuous, "discrete": Fmi2Variability.discrete,
-                "fixed": Fmi2Variability.fixed, "tunable": Fmi2Variability.tunable}
+                "fixed": Fmi2Variability.fixed, "tunable": Fmi2Variability.tunable,
+                "constant": Fmi2Variability.constant}
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
 
 
@@ -241,9 +243,8 @@ class ComponentSlave(Fmi2Slave):
             else:
                 self._bool[vr] = bool(v["start"])
             kw = dict(causality=_CAUSALITY[v["causality"]], variability=_VARIABILITY[v["variability"]],
-                      getter=lambda vr=vr: self._get(vr))
-            if v["causality"] != "output":
-                kw["setter"] = lambda value, vr=vr: self._set(vr, value)
+                      getter=lambda vr=vr: self._get(vr),
+                      setter=lambda value, vr=vr: self._set(vr, value))  # _set refuses what is not settable
             if v["initial"] == "calculated":
                 kw["initial"] = Fmi2Initial.calculated
             self.register_variable(_TYPES[v["type"]](v["name"], **kw))
@@ -258,6 +259,9 @@ class ComponentSlave(Fmi2Slave):
         self._su = slice(index["u_re[1]"], index["u_re[1]"] + 2 * n)
         self._sF = slice(index["F_re[1]"], index["F_re[1]"] + 2 * n)
         self._is_real = np.array([k == "Real" for k in self._kind])
+        self._names = [v["name"] for v in table]
+        self._settable = np.array([v["causality"] in ("input", "parameter") for v in table])
+        self._outputs = {vr for vr, v in enumerate(table) if v["causality"] == "output"}
         self._key = None
         self._warned = False
         self._D, self._T = np.zeros((n, n), complex), np.zeros(n, complex)
@@ -277,8 +281,15 @@ class ComponentSlave(Fmi2Slave):
             return self._text[vr]
         return self._int[vr] if kind == "Integer" else self._bool[vr]
 
+    def _refuse(self, vr):
+        what = "an output" if vr in self._outputs else "a constant of this FMU (what it was built with)"
+        self._report(f"{self._names[vr]} is {what}: it cannot be set; the value given is ignored")
+
     def _set(self, vr, value):
         kind = self._kind[vr]
+        if not self._settable[vr]:
+            self._refuse(vr)
+            return
         if vr in self._tunable:
             why = self.model.set(self._tunable[vr], float(value))
             if why is not None:
@@ -345,7 +356,7 @@ class ComponentSlave(Fmi2Slave):
             bad = [vr for vr in vrs if not self._is_real[vr]]
             raise TypeError(f"Variable with valueReference={bad[0]} is not of type Real!")
         for vr, v in zip(vrs, values):
-            if vr in self._tunable:
+            if vr in self._tunable or not self._settable[vr]:
                 self._set(vr, v)
             else:
                 self._vals[vr] = v

@@ -29,6 +29,9 @@ N_LOADS = "n_loads"
 N_INTERFACES = "n_interfaces"
 FREQUENCY_MIN, FREQUENCY_MAX = "frequency_min", "frequency_max"
 HEAD = 9  # value references before the tunables
+#: what the FMU was built with (counts, declared range, interface geometry, names): constants, not
+#: parameters — FMI 2.0 lets a host set a fixed parameter before initialisation, and these cannot change
+CONSTANT = ("local", "constant")
 
 #: FMI unit name → base-unit exponents (kg, m, s, rad)
 UNITS = {"Hz": {"s": -1}, "m": {"m": 1}, "rad": {"rad": 1}, "N": {"kg": 1, "m": 1, "s": -2},
@@ -103,6 +106,11 @@ def outputs(n: int) -> list[str]:
     return flat("D", n, True) + flat("T", n, False) + [FREQUENCY_ECHO]
 
 
+def settable(v: Var) -> bool:
+    """Whether a host may set the variable: inputs and parameters (constants and outputs never)."""
+    return v.causality in ("input", "parameter")
+
+
 def is_signal(name: str) -> bool:
     """Inputs/outputs an SSP system exposes as connectors: frequency, its echo, D and T."""
     return name in (FREQUENCY, FREQUENCY_ECHO) or name.startswith(("D_re[", "D_im[", "T_re[", "T_im["))
@@ -144,13 +152,13 @@ def table(n: int, interfaces, loads, tunables: dict, f_range, variants: bool = F
              "spectrum (default true; false to drive the frequency input across steps)"),
          Var(STATUS, "String", "output", "discrete", None, None,
              "why the last parameter value was refused or a line could not be computed (empty: none)", "calculated"),
-         Var(N_INTERFACES, "Integer", "parameter", "fixed", len(interfaces), None, "number of interfaces (6 DOFs each)"),
-         Var(N_LOADS, "Integer", "parameter", "fixed", len(loads), None, "number of internal load cases"),
+         Var(N_INTERFACES, "Integer", *CONSTANT, len(interfaces), None, "number of interfaces (6 DOFs each)"),
+         Var(N_LOADS, "Integer", *CONSTANT, len(loads), None, "number of internal load cases"),
          Var(LOAD_CASE, "Integer", "parameter", "tunable", 1, None,
              "internal load case whose T is output (1-based; see load_name[k])"),
-         Var(FREQUENCY_MIN, "Real", "parameter", "fixed", float(f_range[0]), "Hz",
+         Var(FREQUENCY_MIN, "Real", *CONSTANT, float(f_range[0]), "Hz",
              "lowest frequency of the declared validity range"),
-         Var(FREQUENCY_MAX, "Real", "parameter", "fixed", float(f_range[1]), "Hz",
+         Var(FREQUENCY_MAX, "Real", *CONSTANT, float(f_range[1]), "Hz",
              "highest frequency of the declared validity range (a reduction's truncation, a table's last line)")]
     for name, value in tunables.items():
         v.append(Var(name, "Real", "parameter", "tunable", float(value), TUNABLE_UNITS.get(name, "1"),
@@ -178,17 +186,17 @@ def table(n: int, interfaces, loads, tunables: dict, f_range, variants: bool = F
                          f"{what} part of F = D u + T: {_force(interfaces, i)} [{_dof_unit(i, 'F')}] (DOF {i + 1}); "
                          f"{dof}", "calculated"))
     for k, (name, ref, axes) in enumerate(interfaces):
-        v.append(Var(interface_name(k), "String", "parameter", "fixed", str(name), None, f"name of interface {k + 1}"))
+        v.append(Var(interface_name(k), "String", *CONSTANT, str(name), None, f"name of interface {k + 1}"))
         for c in range(3):
-            v.append(Var(interface_ref(k, c), "Real", "parameter", "fixed", float(ref[c]), "m",
+            v.append(Var(interface_ref(k, c), "Real", *CONSTANT, float(ref[c]), "m",
                          f"reference point of interface {k + 1}, coordinate {'xyz'[c]} in the component frame"))
         for r in range(3):
             for c in range(3):
-                v.append(Var(interface_axes(k, r, c), "Real", "parameter", "fixed", float(axes[r][c]), "1",
+                v.append(Var(interface_axes(k, r, c), "Real", *CONSTANT, float(axes[r][c]), "1",
                              f"axes of interface {k + 1}: component-frame coordinate {'xyz'[r]} of its local "
                              f"{'xyz'[c]} axis (column {c + 1} = local axis {c + 1})"))
     for k, name in enumerate(loads):
-        v.append(Var(load_name(k), "String", "parameter", "fixed", str(name), None,
+        v.append(Var(load_name(k), "String", *CONSTANT, str(name), None,
                      f"name of internal load case {k + 1} (load_case = {k + 1})"))
     if variants:
         v.append(Var(RUBBER_VARIANTS, "Boolean", "parameter", "tunable", False, None,

@@ -348,3 +348,71 @@ def test_the_fmu_carries_its_documentation_and_licences(tmp_path, kind):
         assert text in page, text
     assert "documentation/licenses/FMI-2.0-headers.txt" in names
     assert ("documentation/licenses/pythonfmu-MIT.txt" in names) == (kind == "pythonfmu")
+
+
+SET_SCRIPT = r"""
+import json, sys
+from ctypes import byref
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE,
+                       fmi2CallbackFreeMemoryTYPE, calloc, free)
+from fmpy.logging import addLoggerProxy
+path = sys.argv[1]
+md = read_model_description(path)
+messages = []
+def log(env, name, status, category, message):
+    messages.append(message.decode())
+cb = fmi2CallbackFunctions()
+cb.logger = fmi2CallbackLoggerTYPE(log)
+cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+addLoggerProxy(byref(cb))
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier)
+fmu.instantiate(callbacks=cb)
+fmu.setupExperiment(startTime=0.0)
+fmu.enterInitializationMode()
+var = {v.name: v for v in md.modelVariables}
+get = {"Real": fmu.getReal, "Integer": fmu.getInteger, "Boolean": fmu.getBoolean, "String": fmu.getString}
+put = {"Real": fmu.setReal, "Integer": fmu.setInteger, "Boolean": fmu.setBoolean, "String": fmu.setString}
+new = {"Real": 0.4321, "Integer": 2, "Boolean": False, "String": "renamed"}
+out = {}
+for v in md.modelVariables:
+    before = get[v.type]([v.valueReference])[0]
+    messages.clear()
+    try:
+        put[v.type]([v.valueReference], [new[v.type]])
+        refused = False
+    except Exception:
+        refused = True
+    after = get[v.type]([v.valueReference])[0]
+    status = fmu.getString([var["status_message"].valueReference])[0].decode()
+    out[v.name] = {"causality": v.causality, "variability": v.variability, "refused": refused,
+                   "changed": after != before, "said": " ".join(messages) + " " + status,
+                   "after": after.decode() if isinstance(after, bytes) else after}
+fmu.exitInitializationMode()
+fmu.terminate(); fmu.freeInstance()
+print("RESULT " + json.dumps(out), flush=True)
+"""
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_every_variable_set_is_applied_or_refused_by_name(tmp_path, kind):
+    """Each variable set before initialisation, as FMI 2.0 allows a host to: parameters and inputs take the
+    value; what the FMU was built with (counts, declared range, interface names, reference points and axes,
+    load names) is declared constant, and setting it — or an output — is refused with a message naming the
+    variable, the value unchanged (regression: declared fixed parameters, refused silently or ignored)."""
+    from fmus.build import build_fmu
+
+    r = run_script(SET_SCRIPT, build_fmu(_part(), tmp_path, "part", native=kind == "native"))
+    constants = ["n_interfaces", "n_loads", "frequency_min", "frequency_max", "interface_name[1]",
+                 "interface_ref[1,2]", "interface_axes[1,3,2]", "load_name[2]"]
+    for name in constants:
+        assert (r[name]["causality"], r[name]["variability"]) == ("local", "constant"), name
+    for name, v in r.items():
+        if v["causality"] in ("parameter", "input"):
+            assert v["changed"], (name, v)
+            assert not v["refused"], (name, v)
+        else:  # (status_message itself may now hold the refusal)
+            assert not v["changed"] or name == "status_message" and "cannot be set" in v["after"], (name, v)
+            assert name in v["said"] and "cannot be set" in v["said"], (name, v)
+    assert r["loss_scale"]["after"] == 0.4321 and r["load_case"]["after"] == 2

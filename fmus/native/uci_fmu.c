@@ -108,6 +108,40 @@ static int is_real(const Instance *s, fmi2ValueReference vr) {
     return 0;
 }
 
+/* Why value reference r cannot be set, naming the variable (fmus/variables.py: the counts, the declared range,
+ * the interfaces' names, reference points and axes and the load names are constants; D, T, F, the echo and
+ * the status are outputs). */
+static void refuse_set(Instance *s, fmi2ValueReference r) {
+    char name[64];
+    const char *what = "a constant of this FMU (what it was built with)";
+    int n = s->n, i = (int)r;
+    if (r == VR_NIF) snprintf(name, sizeof name, "n_interfaces");
+    else if (r == VR_NLOADS) snprintf(name, sizeof name, "n_loads");
+    else if (r == VR_FMIN) snprintf(name, sizeof name, "frequency_min");
+    else if (r == VR_FMAX) snprintf(name, sizeof name, "frequency_max");
+    else if (r == VR_ECHO || r == VR_STATUS)
+        snprintf(name, sizeof name, "%s", r == VR_ECHO ? "frequency_echo" : "status_message"), what = "an output";
+    else if (i >= s->vr_D && i < s->vr_U) {
+        int k = i - s->vr_D, part = k / (n * n) % 2;
+        if (k < 2 * n * n) snprintf(name, sizeof name, "D_%s[%d,%d]", part ? "im" : "re", k % (n * n) / n + 1, k % n + 1);
+        else snprintf(name, sizeof name, "T_%s[%d]", (k - 2 * n * n) / n ? "im" : "re", (k - 2 * n * n) % n + 1);
+        what = "an output";
+    } else if (i >= s->vr_F && i < s->vr_I)
+        snprintf(name, sizeof name, "F_%s[%d]", (i - s->vr_F) / n ? "im" : "re", (i - s->vr_F) % n + 1), what = "an output";
+    else if (i >= s->vr_I && i < s->vr_L) {
+        int k = (i - s->vr_I) / 13, j = (i - s->vr_I) % 13;
+        if (j == 0) snprintf(name, sizeof name, "interface_name[%d]", k + 1);
+        else if (j < 4) snprintf(name, sizeof name, "interface_ref[%d,%d]", k + 1, j);
+        else snprintf(name, sizeof name, "interface_axes[%d,%d,%d]", k + 1, (j - 4) / 3 + 1, (j - 4) % 3 + 1);
+    } else if (i >= s->vr_L && i < s->vr_L + s->c.n_loads)
+        snprintf(name, sizeof name, "load_name[%d]", i - s->vr_L + 1);
+    else {
+        logf_(s, fmi2Error, "logStatusError", "value reference %u is not a settable variable of this type", r);
+        return;
+    }
+    logf_(s, fmi2Error, "logStatusError", "%s is %s: it cannot be set", name, what);
+}
+
 /* -- FMI functions --------------------------------------------------------------------------------- */
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -309,7 +343,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
                 s->dirty = 1;
             }
         } else {
-            logf_(s, fmi2Error, "logStatusError", "value reference %u is not a settable Real variable", r);
+            refuse_set(s, r);
             return fmi2Error;
         }
     }
@@ -335,7 +369,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     fmi2Status status = fmi2OK;
     for (size_t k = 0; k < nvr; k++) {
         if (vr[k] != VR_LOAD) {
-            logf_(s, fmi2Error, "logStatusError", "value reference %u is not a settable Integer variable", vr[k]);
+            refuse_set(s, vr[k]);
             return fmi2Error;
         }
         char msg[UCI_MSG];
@@ -403,8 +437,9 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
-    (void)vr, (void)nvr, (void)value;
-    logf_((Instance *)c, fmi2Error, "logStatusError", "this FMU has no settable String variables");
+    (void)value;
+    if (nvr == 0) return fmi2OK;
+    refuse_set((Instance *)c, vr[0]); /* no String variable of this FMU is settable */
     return fmi2Error;
 }
 
