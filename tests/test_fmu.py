@@ -535,6 +535,46 @@ def test_ecos_command_line_runs_the_native_fmu_without_any_setup(block, fmus, tm
     assert np.abs(got - D[:, 0, 0].real).max() <= 1e-5 * np.abs(D[:, 0, 0]).max()  # ecos writes %f
 
 
+def test_ecos_command_line_runs_a_pythonfmu_fmu_with_the_documented_recipe(block, fmus, tmp_path):
+    """A pythonfmu FMU in a host without Python (the ecos command line), with exactly the recipe of
+    docs/component-contract.md: LD_PRELOAD of the shared libpython, PYTHONHOME and PYTHONPATH. (Without
+    PYTHONHOME the embedded interpreter finds no standard library and the host segfaults.)"""
+    import importlib.util
+    import re
+    import site
+    import sysconfig
+
+    from fmus.ssp import export_ssp
+
+    env = _ecos_env()
+    doc = open(os.path.join(os.path.dirname(__file__), "..", "docs", "component-contract.md")).read()
+    exports = set(re.findall(r"^    export (\w+)=", doc, re.M))
+    assert exports == {"LD_PRELOAD", "PYTHONHOME", "PYTHONPATH"}, exports  # what the test below sets
+    libpy = os.path.join(sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("LDLIBRARY") or "")
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED") or not os.path.isfile(libpy):
+        pytest.skip("this Python is not a shared build (the recipe needs libpython)")
+    folder = os.path.join(importlib.util.find_spec("ecospy").submodule_search_locations[0], "binaries")
+    for exe in ("ecos", "proxyfmu"):
+        shutil.copy(os.path.join(folder, exe), tmp_path / exe)
+        os.chmod(tmp_path / exe, 0o755)
+    ssp = export_ssp({"b": str(fmus["python"])}, [], tmp_path / "one.ssp", name="one", start_hz=0.0,
+                     stop_hz=1200.0)
+    clean = {"PATH": "/usr/bin:/bin", "LD_LIBRARY_PATH": env["LD_LIBRARY_PATH"], "HOME": str(tmp_path),
+             "LD_PRELOAD": libpy, "PYTHONHOME": sys.base_prefix, "PYTHONPATH": site.getsitepackages()[0]}
+    proc = subprocess.run([str(tmp_path / "ecos"), "simulate", "--path", str(ssp), "--stopTime", "1200",
+                           "--stepSize", "10", "--parameterSet", "b_parameters"], capture_output=True, text=True,
+                          timeout=300, env=clean, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-1000:] + proc.stderr[-1000:]
+    lines = next(tmp_path.glob("*.csv")).read_text().splitlines()
+    head = [h.strip() for h in lines[0].split(", ")]
+    col = {h.split("::")[-1].rsplit("[", 1)[0]: k for k, h in enumerate(head)}
+    rows = [[x.strip() for x in ln.split(", ")] for ln in lines[1:]]
+    f = np.array([float(r[col["frequency_echo"]]) for r in rows])
+    D, _ = block.dynamic_stiffness(f)
+    got = np.array([float(r[col["D_re[1,1]"]]) for r in rows])
+    assert f.max() >= 1000.0 and np.abs(got - D[:, 0, 0].real).max() <= 1e-5 * np.abs(D[:, 0, 0]).max()
+
+
 FOREIGN_SCRIPT = """
 import json, os, sys
 from pythonfmu.builder import FmuBuilder
