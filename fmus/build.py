@@ -9,7 +9,8 @@ Two kinds, the same variables (:mod:`fmus.variables`) and behaviour:
   per machine with the host's C++ compiler into the component cache). Without a C++ compiler the FMU gets
   pythonfmu's own binary and declares ``canBeInstantiatedOnlyOncePerProcess="true"``, which is what that
   binary can do.
-* **native** (``native=True``): the C99 sources of ``fmus/native`` compiled with the host's C compiler;
+* **native** (``native=True``): the C99 sources of ``fmus/native`` compiled with the host's C compiler
+  (linux64, for a glibc ≥ 2.17 baseline) and, where mingw-w64 is installed, cross-compiled into a win64 DLL;
   no Python at run time, sources and build description inside the FMU so another platform can compile it.
 
 Either way the FMU carries the component's matrices (``resources/component.res``), never its mesh.
@@ -130,6 +131,20 @@ def native_library() -> Path:
                     sources + headers, ".so")
 
 
+def native_library_win64() -> Path | None:
+    """The native FMU's win64 DLL, cross-compiled from the same sources with mingw-w64
+    (``x86_64-w64-mingw32-gcc``, or ``CC_WIN64``); None where no such compiler is installed."""
+    cc = _compiler("CC_WIN64", ("x86_64-w64-mingw32-gcc",))
+    if cc is None:
+        return None
+    sources = sorted(NATIVE_SOURCES.glob("*.c"))
+    headers = sorted(NATIVE_SOURCES.glob("*.h"))
+    return _compile("native-win64", lambda out: [cc, "-std=c99", "-O3", "-shared", "-static-libgcc",
+                                                 f"-I{NATIVE_SOURCES}", *map(str, sources), "-o", out,
+                                                 "-Wl,--no-insert-timestamp", "-lm"],  # no PE time stamp
+                    sources + headers, ".dll")
+
+
 def _pythonfmu_files():
     import pythonfmu
 
@@ -166,6 +181,9 @@ def build_fmu(component, out_dir, name: str | None = None, native: bool = False,
             lib = native_library()
             sources = sorted(p.name for p in NATIVE_SOURCES.iterdir() if p.suffix in (".c", ".h"))
             files.append((lib, f"binaries/{_platform()}/{identifier}.so"))
+            win = native_library_win64()  # Windows hosts (Simulink, Dymola, GT-Suite, Amesim …)
+            if win is not None:
+                files.append((win, f"binaries/win64/{identifier}.dll"))
             files += [(NATIVE_SOURCES / s, f"sources/{s}") for s in sources]
             (tmp / "buildDescription.xml").write_text(_build_description(identifier, sources))
             files.append((tmp / "buildDescription.xml", "sources/buildDescription.xml"))

@@ -416,3 +416,82 @@ def test_every_variable_set_is_applied_or_refused_by_name(tmp_path, kind):
             assert not v["changed"] or name == "status_message" and "cannot be set" in v["after"], (name, v)
             assert name in v["said"] and "cannot be set" in v["said"], (name, v)
     assert r["loss_scale"]["after"] == 0.4321 and r["load_case"]["after"] == 2
+
+
+WIN_HOST_C = r"""
+#include <windows.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include "fmi2FunctionTypes.h"
+static void logger(fmi2ComponentEnvironment e, fmi2String n, fmi2Status s, fmi2String c, fmi2String m, ...) {
+    va_list ap;
+    (void)e, (void)s;
+    va_start(ap, m);
+    fprintf(stderr, "%s [%s]: ", n, c ? c : "-");
+    vfprintf(stderr, m, ap);
+    fprintf(stderr, "\n");
+    va_end(ap);
+}
+#define GET(T, name) T *name = (T *)(void (*)(void))GetProcAddress(lib, #name); if (!name) return 4;
+int main(int argc, char **argv) { /* DLL, resource URI, value reference, frequency [Hz] */
+    if (argc != 5) return 2;
+    HMODULE lib = LoadLibraryA(argv[1]);
+    if (!lib) return 3;
+    GET(fmi2InstantiateTYPE, fmi2Instantiate) GET(fmi2SetupExperimentTYPE, fmi2SetupExperiment)
+    GET(fmi2EnterInitializationModeTYPE, fmi2EnterInitializationMode)
+    GET(fmi2ExitInitializationModeTYPE, fmi2ExitInitializationMode) GET(fmi2SetRealTYPE, fmi2SetReal)
+    GET(fmi2GetRealTYPE, fmi2GetReal) GET(fmi2FreeInstanceTYPE, fmi2FreeInstance)
+    fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
+    fmi2Component c = fmi2Instantiate("win", fmi2CoSimulation, "", argv[2], &cb, fmi2False, fmi2False);
+    if (!c) return 5;
+    fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0);
+    fmi2EnterInitializationMode(c);
+    fmi2ExitInitializationMode(c);
+    fmi2ValueReference f = 0, d = (fmi2ValueReference)atoi(argv[3]);
+    fmi2Real hz = atof(argv[4]), out;
+    fmi2SetReal(c, &f, 1, &hz);
+    fmi2GetReal(c, &d, 1, &out);
+    printf("%.17g\n", out);
+    fmi2FreeInstance(c);
+    return 0;
+}
+"""
+
+
+def test_the_win64_binary_runs_under_wine_and_equals_in_process(tmp_path):
+    """The native FMU's binaries/win64 DLL — cross-compiled with mingw-w64 from the same sources — loaded by a
+    Windows host under wine through a file:///Z:/… resource URI (a drive letter: wine's Z: is /), gives the
+    in-process D; a URI to a missing folder is a NULL instance with a message."""
+    import shutil
+    import subprocess
+
+    from fmpy import read_model_description
+
+    from fmus.build import build_fmu
+
+    cc, wine = shutil.which("x86_64-w64-mingw32-gcc"), shutil.which("wine")
+    if cc is None or wine is None:
+        pytest.skip("mingw-w64 (gcc-mingw-w64-x86-64) and wine are needed (.ci/run installs them)")
+    part = _part()
+    fmu = build_fmu(part, tmp_path, "part", native=True)
+    d = tmp_path / "x"
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(d)
+        dll = next(n for n in z.namelist() if n.startswith("binaries/win64/") and n.endswith(".dll"))
+    (tmp_path / "host.c").write_text(WIN_HOST_C)
+    subprocess.run([cc, "-std=c99", "-O1", f"-I{d / 'sources'}", str(tmp_path / "host.c"), "-o",
+                    str(tmp_path / "host.exe")], check=True)
+    win = lambda p: "Z:" + str(p).replace("/", "\\")  # noqa: E731  (wine's drive Z: is /)
+    vr = {v.name: v.valueReference for v in read_model_description(str(fmu)).modelVariables}
+    env = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path), "WINEPREFIX": str(tmp_path / "wine"), "WINEDEBUG": "-all"}
+    uri = "file:///Z:" + str(d / "resources")
+    for name, (i, j, part_) in {"D_im[2,3]": (1, 2, "imag"), "D_re[1,1]": (0, 0, "real")}.items():
+        run = subprocess.run([wine, str(tmp_path / "host.exe"), win(d / dll), uri, str(vr[name]), "123"],
+                             capture_output=True, text=True, timeout=300, env=env)
+        assert run.returncode == 0, run.stdout + run.stderr[-1500:]
+        want = getattr(part.dynamic_stiffness([123.0])[0][0, i, j], part_)
+        assert abs(float(run.stdout.split()[-1]) - want) <= 1e-12 * abs(want), name
+    bad = subprocess.run([wine, str(tmp_path / "host.exe"), win(d / dll), "file:///C:/no/such/resources", "1", "1"],
+                         capture_output=True, text=True, timeout=300, env=env)
+    assert bad.returncode == 5 and "component.res" in bad.stderr and "[logStatusError]" in bad.stderr
