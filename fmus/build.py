@@ -127,6 +127,7 @@ def native_library() -> Path:
     sources = sorted(NATIVE_SOURCES.glob("*.c"))
     headers = sorted(NATIVE_SOURCES.glob("*.h"))
     return _compile("native", lambda out: [cc, "-std=c99", "-O3", "-shared", "-fPIC", "-fvisibility=hidden",
+                                           "-DUCI_GLIBC_BASELINE",  # no glibc symbol newer than 2.17
                                            f"-I{NATIVE_SOURCES}", *map(str, sources), "-o", out, "-lm"],
                     sources + headers, ".so")
 

@@ -137,6 +137,9 @@ class FMUComponent:
     def _open_rest(self, checks):
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.enterInitializationMode()
+        tif = self.vars.get(V.TIME_IS_FREQUENCY)
+        if tif is not None and tif.type == "Boolean":  # the loader sets the frequency of each line itself
+            self.fmu.setBoolean([tif.valueReference], [False])
         self.fmu.exitInitializationMode()
         n_if = self.fmu.getInteger([self.vars[V.N_INTERFACES].valueReference])[0]
         meta = [name for k in range(n_if) for name in V.interface_metadata_names(k)]

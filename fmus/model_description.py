@@ -67,9 +67,11 @@ def model_description(name: str, identifier: str, variables: list, f_range, nati
     for c, d in (("logStatusError", "refused parameter values and lines that cannot be computed"),
                  ("logStatusWarning", "frequencies outside the declared validity range")):
         ET.SubElement(cats, "Category", {"name": c, "description": d})
-    lo, hi = f_range
-    ET.SubElement(root, "DefaultExperiment", {"startTime": _num(max(lo, 1.0)), "stopTime": _num(min(hi, 1000.0)),
-                                              "stepSize": "1.0"})
+    lo, hi = f_range  # the default run (time = frequency): 1 Hz steps over the declared range, at most 1000 of them
+    start = max(float(lo), 1.0) if hi >= 1.0 else float(lo)
+    stop = max(min(float(hi), start + 999.0), start)
+    ET.SubElement(root, "DefaultExperiment", {"startTime": _num(start), "stopTime": _num(stop),
+                                              "stepSize": _num(1.0 if stop - start >= 1.0 else max(stop - start, 1e-3))})
     if build is not None:  # FMI 2.0: VendorAnnotations between DefaultExperiment and ModelVariables
         tool = ET.SubElement(ET.SubElement(root, "VendorAnnotations"), "Tool", {"name": TOOL})
         ET.SubElement(tool, "Build", {"record": json.dumps(build, sort_keys=True)})

@@ -200,6 +200,13 @@ class Model:
 
 # -- the slave ------------------------------------------------------------------------------------------------
 
+class Refused(Exception):
+    """A set the FMU refuses: pythonfmu's export library (patched, ``fmi2_error``) returns fmi2Error for it,
+    not fmi2Fatal."""
+
+    fmi2_error = True
+
+
 _CAUSALITY = {"input": Fmi2Causality.input, "output": Fmi2Causality.output, "parameter": Fmi2Causality.parameter,
               "local": Fmi2Causality.local}
 _VARIABILITY = {"continuous": Fmi2Variability.continuous, "discrete": Fmi2Variability.discrete,
@@ -262,6 +269,7 @@ class ComponentSlave(Fmi2Slave):
         self._names = [v["name"] for v in table]
         self._settable = np.array([v["causality"] in ("input", "parameter") for v in table])
         self._outputs = {vr for vr, v in enumerate(table) if v["causality"] == "output"}
+        self._line_outputs = np.array([v["causality"] == "output" and v["type"] == "Real" for v in table])
         self._key = None
         self._warned = False
         self._D, self._T = np.zeros((n, n), complex), np.zeros(n, complex)
@@ -283,7 +291,9 @@ class ComponentSlave(Fmi2Slave):
 
     def _refuse(self, vr):
         what = "an output" if vr in self._outputs else "a constant of this FMU (what it was built with)"
-        self._report(f"{self._names[vr]} is {what}: it cannot be set; the value given is ignored")
+        message = f"{self._names[vr]} is {what}: it cannot be set"
+        self._text[self.vr_status] = self.status_message = message
+        raise Refused(message)  # the export library returns fmi2Error for it (FMI 2.0: not settable)
 
     def _set(self, vr, value):
         kind = self._kind[vr]
@@ -347,8 +357,10 @@ class ComponentSlave(Fmi2Slave):
         vals[self._sF.start + n:self._sF.stop] = F.imag
 
     def get_real(self, vrs):
-        """Vectorised getter: one update, then a plain list (the fast path of the loader)."""
-        self._update()
+        """Vectorised getter: one update when a line's output (D, T, F, the echo) is read, then a plain list
+        (the fast path of the loader); parameters and constants are read without computing a line."""
+        if self._line_outputs[vrs].any():
+            self._update()
         return self._vals[vrs].tolist()
 
     def set_real(self, vrs, values):

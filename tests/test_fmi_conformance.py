@@ -399,8 +399,9 @@ print("RESULT " + json.dumps(out), flush=True)
 def test_every_variable_set_is_applied_or_refused_by_name(tmp_path, kind):
     """Each variable set before initialisation, as FMI 2.0 allows a host to: parameters and inputs take the
     value; what the FMU was built with (counts, declared range, interface names, reference points and axes,
-    load names) is declared constant, and setting it — or an output — is refused with a message naming the
-    variable, the value unchanged (regression: declared fixed parameters, refused silently or ignored)."""
+    load names) is declared constant, and setting it — or an output — is refused (fmi2Error) with a message
+    naming the variable, the value unchanged (regression: declared fixed parameters, refused silently or
+    ignored)."""
     from fmus.build import build_fmu
 
     r = run_script(SET_SCRIPT, build_fmu(_part(), tmp_path, "part", native=kind == "native"))
@@ -412,7 +413,8 @@ def test_every_variable_set_is_applied_or_refused_by_name(tmp_path, kind):
         if v["causality"] in ("parameter", "input"):
             assert v["changed"], (name, v)
             assert not v["refused"], (name, v)
-        else:  # (status_message itself may now hold the refusal)
+        else:  # fmi2Error, a message naming it (status_message itself then holds the refusal)
+            assert v["refused"], (name, v)
             assert not v["changed"] or name == "status_message" and "cannot be set" in v["after"], (name, v)
             assert name in v["said"] and "cannot be set" in v["said"], (name, v)
     assert r["loss_scale"]["after"] == 0.4321 and r["load_case"]["after"] == 2
@@ -475,7 +477,7 @@ def test_the_win64_binary_runs_under_wine_and_equals_in_process(tmp_path):
         pytest.skip("mingw-w64 (gcc-mingw-w64-x86-64) and wine are needed (.ci/run installs them)")
     part = _part()
     fmu = build_fmu(part, tmp_path, "part", native=True)
-    d = tmp_path / "x"
+    d = tmp_path / "d é x"  # a non-ASCII folder name: the DLL opens its resource through UTF-16
     with zipfile.ZipFile(fmu) as z:
         z.extractall(d)
         dll = next(n for n in z.namelist() if n.startswith("binaries/win64/") and n.endswith(".dll"))
@@ -484,8 +486,11 @@ def test_the_win64_binary_runs_under_wine_and_equals_in_process(tmp_path):
                     str(tmp_path / "host.exe")], check=True)
     win = lambda p: "Z:" + str(p).replace("/", "\\")  # noqa: E731  (wine's drive Z: is /)
     vr = {v.name: v.valueReference for v in read_model_description(str(fmu)).modelVariables}
-    env = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path), "WINEPREFIX": str(tmp_path / "wine"), "WINEDEBUG": "-all"}
-    uri = "file:///Z:" + str(d / "resources")
+    env = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path), "WINEPREFIX": str(tmp_path / "wine"), "WINEDEBUG": "-all",
+           "LANG": "C.UTF-8"}  # wine maps Unix file names through the locale's code set
+    import urllib.parse
+
+    uri = "file:///Z:" + urllib.parse.quote(str(d / "resources"))
     for name, (i, j, part_) in {"D_im[2,3]": (1, 2, "imag"), "D_re[1,1]": (0, 0, "real")}.items():
         run = subprocess.run([wine, str(tmp_path / "host.exe"), win(d / dll), uri, str(vr[name]), "123"],
                              capture_output=True, text=True, timeout=300, env=env)

@@ -9,8 +9,9 @@
 /* An old glibc baseline: built on a new glibc, log, pow (2.29) and hypot (2.35) bind to their newest
    symbol versions and the binary refuses to load on RHEL 8/9 or Ubuntu 20.04. The original versions
    (x86-64: GLIBC_2.2.5, aarch64: GLIBC_2.17) compute the same functions; no symbol newer than GLIBC_2.17
-   remains (tests/test_fmi_conformance.py checks with objdump). */
-#if defined(__GLIBC__) && !defined(UCI_NEWEST_GLIBC)
+   remains (tests/test_fmi_conformance.py checks with objdump). Only where the FMU's own build asks for it
+   (UCI_GLIBC_BASELINE): a host compiling sources/, perhaps statically, gets its own libm's symbols. */
+#if defined(__GLIBC__) && defined(UCI_GLIBC_BASELINE) /* set by the FMU build, not in sources/ builds */
 #if defined(__x86_64__)
 __asm__(".symver log,log@GLIBC_2.2.5");
 __asm__(".symver pow,pow@GLIBC_2.2.5");
@@ -69,9 +70,26 @@ static uint32_t rd_u32(const unsigned char *p) {
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
 }
 
+/* The resource path is UTF-8 (a decoded file URI): Windows' fopen reads it in the ANSI code page, so there
+   it goes through UTF-16 and _wfopen (a folder with a non-ASCII name). */
+#ifdef _WIN32
+#include <windows.h>
+static FILE *open_utf8(const char *path) {
+    int n = MultiByteToWideChar(CP_UTF8, MB_ERR_INVALID_CHARS, path, -1, NULL, 0);
+    if (n <= 0) return NULL;
+    wchar_t *w = (wchar_t *)malloc(sizeof(wchar_t) * (size_t)n);
+    if (!w) return NULL;
+    FILE *fh = MultiByteToWideChar(CP_UTF8, MB_ERR_INVALID_CHARS, path, -1, w, n) > 0 ? _wfopen(w, L"rb") : NULL;
+    free(w);
+    return fh;
+}
+#else
+static FILE *open_utf8(const char *path) { return fopen(path, "rb"); }
+#endif
+
 int uci_resource_load(UciResource *res, const char *path, char *msg) {
     memset(res, 0, sizeof(*res));
-    FILE *fh = fopen(path, "rb");
+    FILE *fh = open_utf8(path);
     if (!fh) {
         snprintf(msg, UCI_MSG, "cannot open the component resource %s", path);
         return 1;

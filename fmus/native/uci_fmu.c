@@ -139,7 +139,8 @@ static void refuse_set(Instance *s, fmi2ValueReference r) {
         logf_(s, fmi2Error, "logStatusError", "value reference %u is not a settable variable of this type", r);
         return;
     }
-    logf_(s, fmi2Error, "logStatusError", "%s is %s: it cannot be set", name, what);
+    snprintf(s->status, sizeof s->status, "%s is %s: it cannot be set", name, what);
+    logf_(s, fmi2Error, "logStatusError", "%s", s->status);
 }
 
 /* -- FMI functions --------------------------------------------------------------------------------- */
@@ -297,11 +298,14 @@ fmi2Status fmi2Terminate(fmi2Component c) {
 fmi2Status fmi2Reset(fmi2Component c) { /* FMI 2.0: back to the state after fmi2Instantiate */
     Instance *s = (Instance *)c;
     char msg[UCI_MSG];
-    uci_component_free(&s->c); /* tunables, load case and rubber-variant spectra as the resource has them */
-    if (uci_component_init(&s->c, &s->res, msg)) {
+    UciComponent fresh; /* tunables, load case and rubber-variant spectra as the resource has them */
+    if (uci_component_init(&fresh, &s->res, msg)) { /* the old component stays whole */
+        uci_component_free(&fresh);
         logf_(s, fmi2Error, "logStatusError", "reset: %s", msg);
         return fmi2Error;
     }
+    uci_component_free(&s->c);
+    s->c = fresh;
     instantiated_state(s);
     return fmi2OK;
 }

@@ -33,11 +33,15 @@ public:
 
     void log(fmi2Status s, const std::string& category, const std::string& message)
     {
-        // errors reach the host whether or not it asked for debug logging (a NULL fmi2Instantiate must say why)
-        if (debugLogging_ || s == fmi2Error || s == fmi2Fatal) {
-            if (categories_.empty() || std::find(categories_.begin(), categories_.end(), category) != categories_.end()) {
-                debugLog(s, category, message);
-            }
+        // every message has a category (by status where none is given); errors reach the host whether or
+        // not it asked for debug logging or for other categories (a NULL fmi2Instantiate must say why)
+        const std::string cat = !category.empty() ? category
+            : (s == fmi2Error || s == fmi2Fatal || s == fmi2Discard) ? "logStatusError"
+            : s == fmi2Warning ? "logStatusWarning" : "logAll";
+        const bool error = s == fmi2Error || s == fmi2Fatal;
+        if (error || (debugLogging_ && (categories_.empty() ||
+                std::find(categories_.begin(), categories_.end(), cat) != categories_.end()))) {
+            debugLog(s, cat, message);
         }
     }
 

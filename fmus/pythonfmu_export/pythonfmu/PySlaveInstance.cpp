@@ -640,9 +640,28 @@ private:
     {
         const auto err = PyErr_Occurred();
         if (err != nullptr) {
+            PyObject *pExcType, *pExcValue, *pExcTraceback;
+            PyErr_Fetch(&pExcType, &pExcValue, &pExcTraceback);
+            PyErr_NormalizeException(&pExcType, &pExcValue, &pExcTraceback);
+            // an exception marked fmi2_error (the slave refusing a value: a calling error, FMI 2.0) is an
+            // fmi2Error with its own message, and the instance lives on: not fmi2Fatal
+            if (pExcValue != nullptr && PyObject_HasAttrString(pExcValue, "fmi2_error")) {
+                PyObject* pStr = PyObject_Str(pExcValue);
+                PyObject* pBytes = pStr != nullptr ? PyUnicode_AsEncodedString(pStr, "utf-8", nullptr) : nullptr;
+                std::string msg(pBytes != nullptr ? PyBytes_AsString(pBytes) : "refused");
+                Py_XDECREF(pBytes);
+                Py_XDECREF(pStr);
+                Py_XDECREF(pExcType);
+                Py_XDECREF(pExcValue);
+                Py_XDECREF(pExcTraceback);
+                PyErr_Clear();
+                clearLogBuffer();
+                PyGILState_Release(gilState);
+                throw std::runtime_error(msg);
+            }
+            PyErr_Restore(pExcType, pExcValue, pExcTraceback);
             cleanPyObject();
 
-            PyObject *pExcType, *pExcValue, *pExcTraceback;
             PyErr_Fetch(&pExcType, &pExcValue, &pExcTraceback);
 
             std::ostringstream oss;

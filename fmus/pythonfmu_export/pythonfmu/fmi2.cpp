@@ -136,7 +136,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName,
     fmi2Boolean loggingOn)
 {
 
-    auto logger = std::make_unique<Fmi2Logger>(instanceName != nullptr ? instanceName : "", functions);
+    const std::string name = instanceName != nullptr ? instanceName : "";
+    auto logger = std::make_unique<Fmi2Logger>(name, functions);
     logger->setDebugLogging(loggingOn);
     std::string why;
     const auto resources = resourcePath(fmuResourceLocation, why);
@@ -150,7 +151,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName,
         auto instance = pythonfmu::createInstance(
             {logger.get(),
                 visible == fmi2True,
-                instanceName,
+                name,
                 *resources,
                 nullptr});
 
