@@ -196,6 +196,9 @@ def _local_chunk(points):
 
 
 def _dask_chunk(model, points):
+    from components.errors import complex_discard_is_an_error
+
+    complex_discard_is_an_error()  # in the Dask worker too
     return evaluate_points(model, points)
 
 
