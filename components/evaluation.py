@@ -204,6 +204,28 @@ def bushing_spectral_harmonic(spectrum, G, bulk):
     return 0.5 * (Dh + Dh.transpose(0, 2, 1))
 
 
+#: The rubber-variants shortcut, one rule for every runtime (in process, pythonfmu, native C): a line's
+#: spectral D (:func:`bushing_spectral_stiffness`) is used only where it lies within SPECTRAL_TOLERANCE of
+#: the line's direct solve (:func:`bushing_line`, relative to its largest entry). Its terms of order K cancel
+#: to order G, so its rounding grows as K/|G|: each line is checked at the first shear modulus it is used
+#: with and again at any |G|/K below SPECTRAL_RECHECK times the smallest checked so far; a line that fails
+#: keeps the direct solve.
+SPECTRAL_TOLERANCE = 1e-9
+SPECTRAL_RECHECK = 0.25
+
+
+def spectral_needs_check(mu, checked):
+    """Whether lines at |G|/K = ``mu`` need a check against the direct solve, ``checked`` the smallest
+    |G|/K each was checked at (inf: never)."""
+    return np.asarray(mu) < SPECTRAL_RECHECK * np.asarray(checked)
+
+
+def spectral_agrees(fast, ref):
+    """Per line (leading axes): whether the spectral D ``fast`` may stand for the direct ``ref``."""
+    fast, ref = np.asarray(fast), np.asarray(ref)
+    return np.abs(fast - ref).max(axis=(-2, -1)) <= SPECTRAL_TOLERANCE * np.abs(ref).max(axis=(-2, -1))
+
+
 def bushing_spectral_stiffness(spectra, G, bulk):
     """The 12 × 12 D (n_f, 12, 12) at the shear moduli G (n_f,) from both harmonics' :func:`bushing_spectrum`
     (``spectra`` = (n = 0, n = 1))."""

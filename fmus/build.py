@@ -118,8 +118,21 @@ def export_library() -> Path | None:
                     sources + headers, ".so")
 
 
+def check_generated_header() -> None:
+    """``fmus/native/uci_variables.h`` is what :func:`fmus.variables.c_header` writes: the C code reads the
+    value-reference layout and the rubber-variants rule from it (an edit to one side alone is caught)."""
+    from fmus.variables import c_header
+
+    shipped = (NATIVE_SOURCES / "uci_variables.h").read_text(encoding="utf-8")
+    if shipped != c_header():
+        raise RuntimeError("fmus/native/uci_variables.h differs from fmus/variables.py: regenerate it with "
+                           "python -c 'from fmus.variables import c_header; print(c_header(), end=\"\")' "
+                           "> fmus/native/uci_variables.h")
+
+
 def native_library() -> Path:
     """The native component FMU's binary for this machine (a clear error without a C compiler)."""
+    check_generated_header()
     cc = _compiler("CC", ("cc", "gcc", "clang"))
     if cc is None:
         raise InputError("a native FMU needs a C compiler (C99) on this machine: none found as cc, gcc or clang "
@@ -138,6 +151,7 @@ def native_library_win64() -> Path | None:
     cc = _compiler("CC_WIN64", ("x86_64-w64-mingw32-gcc",))
     if cc is None:
         return None
+    check_generated_header()
     sources = sorted(NATIVE_SOURCES.glob("*.c"))
     headers = sorted(NATIVE_SOURCES.glob("*.h"))
     return _compile("native-win64", lambda out: [cc, "-std=c99", "-O3", "-shared", "-static-libgcc",

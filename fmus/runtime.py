@@ -77,11 +77,12 @@ def read_resource(path) -> dict:
     return out
 
 
-# -- the component's state ------------------------------------------------------------------------------------
+# -- the component's state: one class per kind ----------------------------------------------------------------
 
-class Model:
-    """A component of kind ``reduced``, ``bushing`` or ``table`` from its resource records: current
-    parameters and load case, one frequency line at a time — the same operations as in process."""
+class Kind:
+    """What every kind shares: size, declared range, load cases and tunable parameters from the resource
+    records, and one frequency line at a time (:meth:`line`) — the same operations as in process
+    (:mod:`components.evaluation`) and in the native C modules (``uci_<kind>.c``)."""
 
     def __init__(self, res: dict):
         self.kind = res["kind"]
@@ -91,75 +92,24 @@ class Model:
         self.load = self.load_names[0] if self.load_names else None
         names = [x for x in res["tunable_names"].split("\n") if x]
         self.tunables = dict(zip(names, (float(x) for x in res["tunable_values"])))
-        if self.kind == "reduced":
-            self.base = {k: res[k] for k in REDUCED_ARRAYS}
-            self.arrays = dict(self.base)
-            L = res["loads"] + 1j * res["loads_im"] if "loads_im" in res else res["loads"]
-            self.loads = {k: L[i] for i, k in enumerate(self.load_names)}
-            self.set("loss_scale", self.tunables["loss_scale"])
-        elif self.kind == "bushing":
-            self.model = res["rubber_model"]
-            self.table = tuple(res["rubber_table"]) if "rubber_table" in res else None
-            self.domain = tuple(float(x) for x in res["domain"])
-            self.harmonics = {h: {k: res[f"h{h}_{k}"] for k in BUSHING_MATRICES} for h in (0, 1)}
-            self.variants, self._spectra, self._variants_key = False, {}, None
-        elif self.kind == "table":
-            self.f_table = res["f_table"]
-            self.D_table = res["D_re"] + 1j * res["D_im"]
-            self.T_table = res["T_re"] + 1j * res["T_im"] if "T_re" in res else None
-        else:
-            raise ValueError(f"unknown component kind {self.kind!r}")
-
-    def rubber(self):
-        return {k: self.tunables[f"rubber.{k}"] for k in evaluation.RUBBER_PARAMETERS[self.model]}
 
     def set(self, name: str, value: float):
-        """Apply a tunable parameter; returns why it is refused (None: taken)."""
+        """Apply a tunable parameter; returns why it is refused (None: taken, nothing changes otherwise)."""
         if name not in self.tunables:
             return f"{name} is not a tunable parameter"
-        if self.kind == "bushing":
-            trial = dict(self.tunables, **{name: value})
-            values = {k: trial[f"rubber.{k}"] for k in evaluation.RUBBER_PARAMETERS[self.model]}
-            why = evaluation.bushing_parameter_problem(self.model, values, trial["loss_scale"])
-            if why is not None:
-                return why
-        elif not (np.isfinite(value) and value >= 0):
-            return f"loss_scale={value} must be ≥ 0 (a negative one is active)"
+        why = self.problem(dict(self.tunables, **{name: value}))
+        if why is not None:
+            return why
         self.tunables[name] = value
-        if self.kind == "reduced":
-            for k in ("Se_bb", "Se_bi", "Se_ii"):
-                self.arrays[k] = value * self.base[k] if value != 1.0 else self.base[k]
+        self.applied()
         return None
 
-    def set_variants(self, on: bool):
-        """A bushing's ``rubber_variants``: per-line spectra for the bulk modulus and density of this moment
-        (another K or ρ: the direct solve, as in process) instead of a solve per line; off frees them."""
-        values = self.rubber()
-        key = (float(values["bulk"]), float(values["rho"])) if on else None
-        if key != self._variants_key:
-            self._spectra = {}
-        self.variants, self._variants_key = bool(on), key
+    def problem(self, trial: dict):
+        """Why the tunables ``trial`` are inadmissible (None: admissible)."""
+        return None
 
-    def _spectrum(self, f, G, bulk, rho):
-        """The line's spectra of both harmonics, or None: its direct solve — for another K or ρ than the
-        spectra's, or where the two differ by more than 1e-9 of the line's largest entry (the sum cancels
-        terms of order K to order G, so its rounding grows as K/|G|: checked at the first G of the line and
-        again at any G four times softer than those checked)."""
-        if (float(bulk), float(rho)) != self._variants_key:
-            return None
-        mu = abs(G) / bulk
-        hit = self._spectra.get(float(f))
-        if hit is None:
-            if len(self._spectra) >= SPECTRA_KEPT:
-                self._spectra = {}
-            hit = [tuple(evaluation.bushing_spectrum(self.harmonics[h], bulk, rho, [f]) for h in (0, 1)), np.inf]
-            self._spectra[float(f)] = hit
-        if hit[0] is not None and mu < 0.25 * hit[1]:
-            fast = evaluation.bushing_spectral_stiffness(hit[0], [G], bulk)[0]
-            ref = evaluation.bushing_line(G, bulk, rho, f, self.harmonics)
-            hit[0] = hit[0] if np.abs(fast - ref).max() <= 1e-9 * np.abs(ref).max() else None
-            hit[1] = mu
-        return hit[0]
+    def applied(self):
+        """The kind's state after a tunable changed."""
 
     def set_load(self, k: int):
         if not 1 <= k <= len(self.load_names):
@@ -171,18 +121,106 @@ class Model:
         """D (n, n) and T (n,) at frequency ``f`` [Hz]; raises ValueError where it cannot be computed."""
         if not (np.isfinite(f) and f >= 0):
             raise ValueError(f"frequency {f} Hz must be ≥ 0")
-        if self.kind == "reduced":
-            g = self.loads[self.load] if self.load is not None else np.zeros(self.n + len(self.arrays["omega2"]))
-            a = self.arrays
-            return evaluation.reduced_line(f, a["S_bb"], a["Se_bb"], a["W_bb"], a["Se_bi"], a["W_bi"], a["omega2"],
-                                           a["Se_ii"], g)
-        if self.kind == "table":
-            lo, hi = self.f_table[0], self.f_table[-1]
-            if f < lo * (1 - 1e-12) or f > hi * (1 + 1e-12):
-                raise ValueError(f"{f:g} Hz is outside the table {lo:g}–{hi:g} Hz")
-            D, T = evaluation.table_lines(np.array([f]), self.f_table, self.D_table,
-                                          None if self.load is None else self.T_table)
-            return D[0], T[0]
+        return self.kind_line(float(f))
+
+
+class Reduced(Kind):
+    """A reduced model (Craig–Bampton, CB-UCI, partner matrices): :func:`components.evaluation.reduced_line`;
+    ``loss_scale`` multiplies the structural damping blocks."""
+
+    def __init__(self, res: dict):
+        super().__init__(res)
+        self.base = {k: res[k] for k in REDUCED_ARRAYS}
+        self.arrays = dict(self.base)
+        L = res["loads"] + 1j * res["loads_im"] if "loads_im" in res else res["loads"]
+        self.loads = {k: L[i] for i, k in enumerate(self.load_names)}
+        self.applied()
+
+    def problem(self, trial):
+        value = trial["loss_scale"]
+        return None if np.isfinite(value) and value >= 0 else f"loss_scale={value} must be ≥ 0 (a negative one is active)"
+
+    def applied(self):
+        value = self.tunables["loss_scale"]
+        for k in ("Se_bb", "Se_bi", "Se_ii"):
+            self.arrays[k] = value * self.base[k] if value != 1.0 else self.base[k]
+
+    def kind_line(self, f):
+        a = self.arrays
+        g = self.loads[self.load] if self.load is not None else np.zeros(self.n + len(a["omega2"]))
+        return evaluation.reduced_line(f, a["S_bb"], a["Se_bb"], a["W_bb"], a["Se_bi"], a["W_bi"], a["omega2"],
+                                       a["Se_ii"], g)
+
+
+class Table(Kind):
+    """D(f) (and T(f)) tables: :func:`components.evaluation.table_lines`, refused outside the table; no
+    tunable parameters."""
+
+    def __init__(self, res: dict):
+        super().__init__(res)
+        self.f_table = res["f_table"]
+        self.D_table = res["D_re"] + 1j * res["D_im"]
+        self.T_table = res["T_re"] + 1j * res["T_im"] if "T_re" in res else None
+
+    def kind_line(self, f):
+        lo, hi = self.f_table[0], self.f_table[-1]
+        if f < lo * (1 - 1e-12) or f > hi * (1 + 1e-12):
+            raise ValueError(f"{f:g} Hz is outside the table {lo:g}–{hi:g} Hz")
+        D, T = evaluation.table_lines(np.array([f]), self.f_table, self.D_table,
+                                      None if self.load is None else self.T_table)
+        return D[0], T[0]
+
+
+class Bushing(Kind):
+    """The reduced rubber bushing: :func:`components.evaluation.bushing_line` for the rubber of the moment,
+    refused outside its validated (μ₁, μ₂) domain; with ``rubber_variants`` on, per-line spectra
+    (:func:`components.evaluation.bushing_spectrum`) under the one rule of
+    :data:`components.evaluation.SPECTRAL_TOLERANCE`."""
+
+    def __init__(self, res: dict):
+        super().__init__(res)
+        self.model = res["rubber_model"]
+        self.table = tuple(res["rubber_table"]) if "rubber_table" in res else None
+        self.domain = tuple(float(x) for x in res["domain"])
+        self.harmonics = {h: {k: res[f"h{h}_{k}"] for k in BUSHING_MATRICES} for h in (0, 1)}
+        self.variants, self._spectra, self._variants_key = False, {}, None
+
+    def rubber(self, tunables=None):
+        t = self.tunables if tunables is None else tunables
+        return {k: t[f"rubber.{k}"] for k in evaluation.RUBBER_PARAMETERS[self.model]}
+
+    def problem(self, trial):
+        return evaluation.bushing_parameter_problem(self.model, self.rubber(trial), trial["loss_scale"])
+
+    def set_variants(self, on: bool):
+        """``rubber_variants``: per-line spectra for the bulk modulus and density of this moment (another K
+        or ρ: the direct solve, as in process) instead of a solve per line; off frees them."""
+        values = self.rubber()
+        key = (float(values["bulk"]), float(values["rho"])) if on else None
+        if key != self._variants_key:
+            self._spectra = {}
+        self.variants, self._variants_key = bool(on), key
+
+    def _spectrum(self, f, G, bulk, rho):
+        """The line's spectra of both harmonics, or None: its direct solve (another K or ρ than the
+        spectra's, or the line failed the check of :data:`components.evaluation.SPECTRAL_TOLERANCE`)."""
+        if (float(bulk), float(rho)) != self._variants_key:
+            return None
+        mu = abs(G) / bulk
+        hit = self._spectra.get(float(f))
+        if hit is None:
+            if len(self._spectra) >= SPECTRA_KEPT:
+                self._spectra = {}
+            hit = [tuple(evaluation.bushing_spectrum(self.harmonics[h], bulk, rho, [f]) for h in (0, 1)), np.inf]
+            self._spectra[float(f)] = hit
+        if hit[0] is not None and evaluation.spectral_needs_check(mu, hit[1]):
+            fast = evaluation.bushing_spectral_stiffness(hit[0], [G], bulk)
+            ref = evaluation.bushing_line(G, bulk, rho, f, self.harmonics)
+            hit[0] = hit[0] if evaluation.spectral_agrees(fast, ref[None])[0] else None
+            hit[1] = mu
+        return hit[0]
+
+    def kind_line(self, f):
         values = self.rubber()
         if self.model == "tabulated" and not self.table[0][0] * (1 - 1e-12) <= f <= self.table[0][-1] * (1 + 1e-12):
             raise ValueError(f"{f:g} Hz is outside the rubber's DMA table")
@@ -196,6 +234,19 @@ class Model:
         if spec is not None:
             return evaluation.bushing_spectral_stiffness(spec, [G], values["bulk"])[0], np.zeros(12, complex)
         return evaluation.bushing_line(G, values["bulk"], values["rho"], f, self.harmonics), np.zeros(12, complex)
+
+
+#: the kinds an FMU can carry, by the resource's ``kind`` record (native C: uci_reduced.c, uci_bushing.c,
+#: uci_table.c; in process: components.reduction, components.parts.bushing_reduced, components.formats.tables)
+KINDS = {"reduced": Reduced, "bushing": Bushing, "table": Table}
+
+
+def model_of(res: dict) -> Kind:
+    """The component of the resource records ``res``, of its kind."""
+    kind = res.get("kind")
+    if kind not in KINDS:
+        raise ValueError(f"unknown component kind {kind!r}")
+    return KINDS[kind](res)
 
 
 # -- the slave ------------------------------------------------------------------------------------------------
@@ -217,7 +268,7 @@ _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String
 
 class ComponentSlave(Fmi2Slave):
     """The component FMU: its variables (registered in the order of the resource's variable table, so the
-    value references match the model description) over a :class:`Model`.
+    value references match the model description) over the :class:`Kind` of its resource.
 
     Outputs are computed lazily in the getters and cached on the frequency (and parameters), so
     setReal(frequency) → getReal(D) is right without a doStep; with ``time_is_frequency`` the communication
@@ -231,7 +282,7 @@ class ComponentSlave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         res = read_resource(os.path.join(self.resources or ".", RESOURCE))
-        self.model = Model(res)
+        self.model = model_of(res)
         table = json.loads(res["variables"])
         n = self.model.n
         self._kind = [v["type"] for v in table]

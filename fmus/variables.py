@@ -28,7 +28,14 @@ RUBBER_VARIANTS = "rubber_variants"  # a bushing's: per-line spectra for many ru
 N_LOADS = "n_loads"
 N_INTERFACES = "n_interfaces"
 FREQUENCY_MIN, FREQUENCY_MAX = "frequency_min", "frequency_max"
-HEAD = 9  # value references before the tunables
+HEAD_NAMES = (FREQUENCY, FREQUENCY_ECHO, TIME_IS_FREQUENCY, STATUS, N_INTERFACES, N_LOADS, LOAD_CASE,
+              FREQUENCY_MIN, FREQUENCY_MAX)  # value references 0 … 8, before the tunables
+HEAD = len(HEAD_NAMES)
+#: the blocks after the head, in value-reference order, and their sizes (n DOFs, nt tunables, ni interfaces,
+#: nl load cases, v = 1 for a bushing's rubber_variants): what :func:`table` lays out and the native C code
+#: reads from the header :func:`c_header` writes
+BLOCKS = (("tunables", "nt"), ("D", "2 * n * n"), ("T", "2 * n"), ("u", "2 * n"), ("F", "2 * n"),
+          ("interfaces", "ni * UCI_IFACE_STRIDE"), ("loads", "nl"), ("variants", "v"))
 #: what the FMU was built with (counts, declared range, interface geometry, names): constants, not
 #: parameters — FMI 2.0 lets a host set a fixed parameter before initialisation, and these cannot change
 CONSTANT = ("local", "constant")
@@ -207,3 +214,60 @@ def table(n: int, interfaces, loads, tunables: dict, f_range, variants: bool = F
                      "is checked against it, again for a much softer rubber, and keeps the direct solve where they "
                      "differ by more than 1e-9); false: the direct solve per line"))
     return v
+
+
+def layout(n: int, nt: int, ni: int, nl: int, v: int) -> dict[str, int]:
+    """The first value reference of every block of :data:`BLOCKS` (and ``count``: all variables)."""
+    env = {"n": n, "nt": nt, "ni": ni, "nl": nl, "v": v, "UCI_IFACE_STRIDE": len(interface_metadata_names(0))}
+    out, vr = {}, HEAD
+    for name, size in BLOCKS:
+        out[name] = vr
+        vr += eval(size, {}, env)  # the expressions of BLOCKS: arithmetic on these names only
+    out["count"] = vr
+    return out
+
+
+def c_header() -> str:
+    """``fmus/native/uci_variables.h``: the value-reference layout of :func:`table` and the rubber-variants
+    rule (:data:`components.evaluation.SPECTRAL_TOLERANCE`) for the native C code — generated from this
+    module, compared with the shipped header by the build and by the tests."""
+    from components import evaluation
+
+    iface = interface_metadata_names(0)
+    head = ",\n".join(f"    UCI_VR_{name.upper()} = {vr}" for vr, name in enumerate(HEAD_NAMES))
+    names = ", ".join(f'"{name}"' for name in HEAD_NAMES)
+    fields = "".join(f"    int {name};\n" for name, _ in BLOCKS)
+    steps = "".join(f"    L->{name} = vr;\n    vr += {size};\n" for name, size in BLOCKS)
+    return f"""/* The value-reference layout of a UCI component FMU and the rubber-variants rule.
+ * Generated from fmus/variables.py (fmus.variables.c_header) - do not edit: the FMU build and the tests
+ * compare this file with what that module writes. */
+#ifndef UCI_VARIABLES_H
+#define UCI_VARIABLES_H
+
+enum {{
+{head},
+    UCI_HEAD = {HEAD}
+}};
+#define UCI_HEAD_NAMES {{{names}}}
+
+/* per interface: its name, reference point (3) and axes (3 x 3, row-major) */
+enum {{ UCI_IFACE_NAME = 0, UCI_IFACE_REF = 1, UCI_IFACE_AXES = 4, UCI_IFACE_STRIDE = {len(iface)} }};
+
+/* the first value reference of each block after the head, in order; count: all variables */
+typedef struct {{
+{fields}    int count;
+}} UciLayout;
+
+/* n DOFs, nt tunables, ni interfaces, nl load cases, v = 1 with a bushing's rubber_variants */
+static inline void uci_layout(UciLayout *L, int n, int nt, int ni, int nl, int v) {{
+    int vr = UCI_HEAD;
+{steps}    L->count = vr;
+}}
+
+/* a line's spectral D is used only within this of its direct solve (relative to the largest entry), checked
+   at the first shear modulus and again at any |G|/K below UCI_SPECTRAL_RECHECK times the smallest checked */
+#define UCI_SPECTRAL_TOLERANCE {evaluation.SPECTRAL_TOLERANCE!r}
+#define UCI_SPECTRAL_RECHECK {evaluation.SPECTRAL_RECHECK!r}
+
+#endif
+"""

@@ -559,3 +559,54 @@ def test_cli_negative_scientific_number_is_a_value(tmp_path):
                            "--outer-radius", "0.022", "--length", "0.06", "--shear-modulus", "-1e6",
                            "--out", str(tmp_path / "b")], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "shear modulus G=-1000000.0 must be > 0" in proc.stderr
+
+
+def test_one_rubber_variants_rule_in_process_and_in_the_fmu_runtime(fe_and_reduced, monkeypatch):
+    """In process and in the pythonfmu runtime (whose numbers the native C code reproduces, with the rule's
+    constants from the header generated out of the same module) the shortcut follows one rule: every
+    line is checked against its direct solve at its first shear modulus — a line that fails keeps the
+    direct solve, bit for bit, while the others use their spectra — and checked again only where |G|/K
+    falls below SPECTRAL_RECHECK times the smallest checked (an 8 % softer rubber: no check; 4.2× softer:
+    the lines still on their spectra again)."""
+    from components import evaluation
+    from fmus import resource, runtime
+
+    _, rb = fe_and_reduced
+    p0 = rb.tunable_parameters()
+    f = np.array([37.0, 250.0, 999.0, 1500.0])
+    steps = [(1.9, [True, False, True, True]), (1.75, []), (0.45, [True, True, True])]  # line 1 fails its check
+    trials = [dict(p0, **{"rubber.G0": p0["rubber.G0"] * g, "rubber.Ginf": p0["rubber.Ginf"] * g}) for g, _ in steps]
+    refs = []
+    for t in trials:
+        rb.set_parameters(t)
+        refs.append(rb.dynamic_stiffness(f)[0])
+    rb.set_parameters(p0)
+    agrees, queue = evaluation.spectral_agrees, []
+
+    def verdicts(fast, ref):  # the true check, then the verdict this test prescribes, line by line in order
+        assert agrees(fast, ref).all()
+        assert len(queue) >= len(np.atleast_3d(ref)), "a check the rule does not call for"
+        return np.array([queue.pop(0) for _ in range(len(ref))])
+
+    monkeypatch.setattr(evaluation, "spectral_agrees", verdicts)
+    fmu = runtime.model_of(resource.records(rb)[0])
+    fmu.set_variants(True)
+    rb.prepare_variants(f)
+    try:
+        for (g, want), t, ref in zip(steps, trials, refs):
+            for path in ("in process", "runtime"):
+                queue[:] = want
+                if path == "in process":
+                    rb.set_parameters(t)
+                    D = rb.dynamic_stiffness(f)[0]
+                else:
+                    for k in ("rubber.G0", "rubber.Ginf"):
+                        assert fmu.set(k, t[k]) is None
+                    D = np.array([fmu.line(x)[0] for x in f])
+                assert queue == [], (path, g, "a check the rule calls for was not made")
+                assert np.array_equal(D[1], ref[1]), path  # the failing line: its direct solve
+                assert not np.array_equal(D[[0, 2, 3]], ref[[0, 2, 3]]), path  # the others: their spectra
+                assert (np.abs(D - ref).max(axis=(1, 2)) / np.abs(ref).max(axis=(1, 2))).max() <= 1e-10
+    finally:
+        rb.end_variants()
+        rb.set_parameters(p0)

@@ -156,6 +156,7 @@ def test_two_native_fmus_sources_link_into_one_binary(tmp_path):
     gives its own part's D."""
     import shutil
     import subprocess
+    from pathlib import Path
 
     from fmpy import read_model_description
 
@@ -179,6 +180,12 @@ def test_two_native_fmus_sources_link_into_one_binary(tmp_path):
         vr = {v.name: v.valueReference for v in read_model_description(str(fmu)).modelVariables}
         args.append((d / "resources").as_uri())
         expected.append((vr["D_im[2,3]"], comp.dynamic_stiffness([123.0])[0][0, 1, 2].imag))
+    if shutil.which("nm"):  # every global the objects define carries its prefix
+        for obj in objs:
+            prefix = Path(obj).name[:2]
+            syms = subprocess.run(["nm", "-g", "--defined-only", obj], capture_output=True, text=True).stdout.split()
+            bare = [x for x in syms[2::3] if not x.startswith(prefix)]
+            assert not bare, (obj, bare)
     (tmp_path / "host.c").write_text(HOST_C)
     proc = subprocess.run([cc, "-std=c99", str(tmp_path / "host.c"), *objs, f"-I{tmp_path / 'A_x' / 'sources'}",
                            "-lm", "-o", str(tmp_path / "host")], capture_output=True, text=True)

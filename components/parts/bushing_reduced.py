@@ -98,7 +98,7 @@ class ReducedBushing:
         spectral = self.__dict__.get("_spectral")
         if spectral is not None and spectral.matches(f_hz, K, rho):
             self._check_lines(G, K, rho, f_hz)
-            D = spectral.stiffness(G)
+            D = spectral.stiffness(G, lambda k: evaluation.bushing_line(G[k], K, rho, f_hz[k], self.harmonics))
         else:
             D = np.empty((len(f_hz), 12, 12), complex)
             for k, f in enumerate(f_hz):
@@ -130,24 +130,13 @@ class ReducedBushing:
         """Make D(ω) on these lines fast for any further shear modulus (rubber G-parameters, ``loss_scale``):
         one eigen-decomposition per line and harmonic now (:class:`SpectralLines`), then every D(ω) at the
         same K and ρ is a sum instead of a solve — equal to the direct solve to round-off (~3e-12 of a line's
-        largest entry; checked here on nine lines, and not used beyond 1e-9). A change of K or ρ, or other
-        lines, falls back to the direct solve. :meth:`end_variants` undoes it."""
+        largest entry), each line checked against it by the rule every runtime follows
+        (:data:`components.evaluation.SPECTRAL_TOLERANCE`). A change of K or ρ, or other lines, falls back
+        to the direct solve. :meth:`end_variants` undoes it."""
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
         self.__dict__.pop("_memo", None)
-        K, rho = self.material.bulk_modulus, self.material.rho
-        spectral = SpectralLines(self.harmonics, K, rho, f_hz)
-        # its terms of order K cancel to order G: on an ill-conditioned reduced form that cancellation could
-        # lose digits, so it is checked against the direct solve on a few lines, and not used past 1e-9
-        G = self.shear_modulus(f_hz)
-        some = np.unique(np.linspace(0, len(f_hz) - 1, min(len(f_hz), 9)).round().astype(int))
-        try:
-            self._check_lines(G[some], K, rho, f_hz[some])
-        except InputError:
-            return  # outside the validated range at the nominal rubber: the direct solve says so where asked
-        fast = spectral.stiffness(G)[some]
-        ref = np.array([evaluation.bushing_line(G[k], K, rho, f_hz[k], self.harmonics) for k in some])
-        if (np.abs(fast - ref).max(axis=(1, 2)) / np.abs(ref).max(axis=(1, 2))).max() <= 1e-9:
-            self.__dict__["_spectral"] = spectral
+        self.__dict__["_spectral"] = SpectralLines(self.harmonics, self.material.bulk_modulus, self.material.rho,
+                                                   f_hz)
 
     def end_variants(self) -> None:
         """Back to the direct solve per line (what FMUs of this bushing do)."""
@@ -239,14 +228,27 @@ class SpectralLines:
             blocks = [evaluation.bushing_spectrum(m, bulk, rho, self.f_hz[k:k + 256])
                       for k in range(0, len(self.f_hz), 256)]
             self.parts[n] = (m["qq_dev"], *(np.concatenate([b[i] for b in blocks]) for i in range(1, 5)))
+        self.ok = np.ones(len(self.f_hz), bool)  # lines whose spectral D passed its checks
+        self.checked = np.full(len(self.f_hz), np.inf)  # the smallest |G|/K each line was checked at
 
     def matches(self, f_hz, bulk, rho) -> bool:
         return (bulk == self.bulk and rho == self.rho and f_hz.shape == self.f_hz.shape
                 and np.array_equal(f_hz, self.f_hz))
 
-    def stiffness(self, G) -> np.ndarray:
-        """The 12 × 12 D (n_f, 12, 12) of every line."""
-        return evaluation.bushing_spectral_stiffness((self.parts[0], self.parts[1]), G, self.bulk)
+    def stiffness(self, G, direct) -> np.ndarray:
+        """The 12 × 12 D (n_f, 12, 12) of every line; ``direct(k)``: line k's direct solve, for the check
+        of :data:`components.evaluation.SPECTRAL_TOLERANCE` (at a line's first G and again at any G four
+        times softer than those checked) and for the lines that failed it."""
+        D = evaluation.bushing_spectral_stiffness((self.parts[0], self.parts[1]), G, self.bulk)
+        mu = np.abs(np.asarray(G)) / self.bulk
+        check = np.flatnonzero(self.ok & evaluation.spectral_needs_check(mu, self.checked))
+        ref = {int(k): direct(int(k)) for k in check}
+        if check.size:
+            self.ok[check] = evaluation.spectral_agrees(D[check], np.array([ref[int(k)] for k in check]))
+            self.checked[check] = mu[check]
+        for k in np.flatnonzero(~self.ok):
+            D[k] = ref[int(k)] if int(k) in ref else direct(int(k))
+        return D
 
 
 def declared_domain(material: Rubber, f_max: float, rubber_range: dict | None = None) -> tuple:

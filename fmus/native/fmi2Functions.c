@@ -1,10 +1,12 @@
-/* FMI 2.0 co-simulation interface of a native UCI component FMU.
+/* FMI 2.0 co-simulation interface of a native UCI component FMU, shared by every kind (the kinds are
+ * modules under uci_component.h, as Reference-FMUs' models share one fmi2Functions.c).
  *
  * Variables and value references follow fmus/variables.py (the model description is written from the same
- * table): frequency, frequency_echo, time_is_frequency, status_message, n_interfaces, n_loads, load_case,
- * frequency_min, frequency_max, the tunable parameters, D_re, D_im, T_re, T_im, u_re, u_im, F_re, F_im, then
- * per interface its name, reference point and axes, then the load-case names, then (a bushing) the Boolean
- * rubber_variants (uci_set_variants: per-line spectra for many rubbers on the same lines). Outputs are computed lazily
+ * table; uci_variables.h, generated from it, lays them out): frequency, frequency_echo, time_is_frequency,
+ * status_message, n_interfaces, n_loads, load_case, frequency_min, frequency_max, the tunable parameters,
+ * D_re, D_im, T_re, T_im, u_re, u_im, F_re, F_im, then per interface its name, reference point and axes,
+ * then the load-case names, then (a bushing) the Boolean rubber_variants (uci_set_variants: per-line spectra
+ * for many rubbers on the same lines). Outputs are computed lazily
  * when read and cached on the frequency; with time_is_frequency the communication time is the frequency. A
  * refused parameter value is logged, reported in status_message and not taken (fmi2Warning); a line that
  * cannot be computed (outside a table or the validated rubber range) gives NaN outputs and a message.
@@ -17,6 +19,7 @@
 
 #include "fmi2Functions.h"
 #include "uci_component.h"
+#include "uci_variables.h"
 
 typedef struct {
     UciResource res;
@@ -24,7 +27,9 @@ typedef struct {
     fmi2CallbackLogger logger;
     fmi2ComponentEnvironment env;
     char *name;
-    int n, nt, nvr, vr_tun, vr_D, vr_T, vr_U, vr_F, vr_I, vr_L, vr_V; /* vr_V: rubber_variants (bushings), else -1 */
+    int n, nt, nvr;
+    UciLayout L;  /* the value references (uci_variables.h) */
+    int vr_V;     /* rubber_variants (bushings), else -1 */
     double *real; /* every Real variable by value reference (others unused) */
     int load_case, time_is_frequency, initialized, warned_range;
     double start_time, key;
@@ -33,8 +38,10 @@ typedef struct {
     char status[UCI_MSG];
 } Instance;
 
-enum { VR_FREQ = 0, VR_ECHO = 1, VR_TIME = 2, VR_STATUS = 3, VR_NIF = 4, VR_NLOADS = 5, VR_LOAD = 6, VR_FMIN = 7,
-       VR_FMAX = 8, VR_TUN = 9 };
+enum { VR_FREQ = UCI_VR_FREQUENCY, VR_ECHO = UCI_VR_FREQUENCY_ECHO, VR_TIME = UCI_VR_TIME_IS_FREQUENCY,
+       VR_STATUS = UCI_VR_STATUS_MESSAGE, VR_NIF = UCI_VR_N_INTERFACES, VR_NLOADS = UCI_VR_N_LOADS,
+       VR_LOAD = UCI_VR_LOAD_CASE, VR_FMIN = UCI_VR_FREQUENCY_MIN, VR_FMAX = UCI_VR_FREQUENCY_MAX };
+static const char *const HEAD_NAMES[UCI_HEAD] = UCI_HEAD_NAMES;
 
 static char *copy(const char *t) {
     char *out = (char *)malloc(strlen(t) + 1);
@@ -53,7 +60,10 @@ static void logf_(Instance *s, fmi2Status status, const char *category, const ch
 }
 
 static void report(Instance *s, const char *msg) {
-    snprintf(s->status, sizeof s->status, "%s", msg);
+    size_t k = strlen(msg); /* kept whole up to the status buffer, cut there (a bounded message) */
+    if (k >= sizeof s->status) k = sizeof s->status - 1;
+    memcpy(s->status, msg, k);
+    s->status[k] = 0;
     if (msg[0]) logf_(s, fmi2Error, "logStatusError", "%s", msg);
 }
 
@@ -77,12 +87,12 @@ static void update(Instance *s) {
             s->warned_range = 1;
         }
         for (int i = 0; i < n * n; i++) {
-            s->real[s->vr_D + i] = s->D[i].re;
-            s->real[s->vr_D + n * n + i] = s->D[i].im;
+            s->real[s->L.D + i] = s->D[i].re;
+            s->real[s->L.D + n * n + i] = s->D[i].im;
         }
         for (int i = 0; i < n; i++) {
-            s->real[s->vr_T + i] = s->T[i].re;
-            s->real[s->vr_T + n + i] = s->T[i].im;
+            s->real[s->L.T + i] = s->T[i].re;
+            s->real[s->L.T + n + i] = s->T[i].im;
         }
         s->real[VR_ECHO] = f;
         s->key = f;
@@ -92,19 +102,19 @@ static void update(Instance *s) {
         double re = s->T[i].re, im = s->T[i].im;
         for (int j = 0; j < n; j++) {
             const cplx d = s->D[i * n + j];
-            double ur = s->real[s->vr_U + j], ui = s->real[s->vr_U + n + j];
+            double ur = s->real[s->L.u + j], ui = s->real[s->L.u + n + j];
             re += d.re * ur - d.im * ui;
             im += d.re * ui + d.im * ur;
         }
-        s->real[s->vr_F + i] = re;
-        s->real[s->vr_F + n + i] = im;
+        s->real[s->L.F + i] = re;
+        s->real[s->L.F + n + i] = im;
     }
 }
 
 static int is_real(const Instance *s, fmi2ValueReference vr) {
     if (vr == VR_FREQ || vr == VR_ECHO || vr == VR_FMIN || vr == VR_FMAX) return 1;
-    if (vr >= VR_TUN && vr < (fmi2ValueReference)s->vr_I) return 1;
-    if (vr >= (fmi2ValueReference)s->vr_I && vr < (fmi2ValueReference)s->vr_L) return (vr - s->vr_I) % 13 != 0;
+    if (vr >= UCI_HEAD && vr < (fmi2ValueReference)s->L.interfaces) return 1;
+    if (vr >= (fmi2ValueReference)s->L.interfaces && vr < (fmi2ValueReference)s->L.loads) return (vr - s->L.interfaces) % UCI_IFACE_STRIDE != 0;
     return 0;
 }
 
@@ -115,26 +125,22 @@ static void refuse_set(Instance *s, fmi2ValueReference r) {
     char name[64];
     const char *what = "a constant of this FMU (what it was built with)";
     int n = s->n, i = (int)r;
-    if (r == VR_NIF) snprintf(name, sizeof name, "n_interfaces");
-    else if (r == VR_NLOADS) snprintf(name, sizeof name, "n_loads");
-    else if (r == VR_FMIN) snprintf(name, sizeof name, "frequency_min");
-    else if (r == VR_FMAX) snprintf(name, sizeof name, "frequency_max");
-    else if (r == VR_ECHO || r == VR_STATUS)
-        snprintf(name, sizeof name, "%s", r == VR_ECHO ? "frequency_echo" : "status_message"), what = "an output";
-    else if (i >= s->vr_D && i < s->vr_U) {
-        int k = i - s->vr_D, part = k / (n * n) % 2;
+    if (r == VR_NIF || r == VR_NLOADS || r == VR_FMIN || r == VR_FMAX) snprintf(name, sizeof name, "%s", HEAD_NAMES[r]);
+    else if (r == VR_ECHO || r == VR_STATUS) snprintf(name, sizeof name, "%s", HEAD_NAMES[r]), what = "an output";
+    else if (i >= s->L.D && i < s->L.u) {
+        int k = i - s->L.D, part = k / (n * n) % 2;
         if (k < 2 * n * n) snprintf(name, sizeof name, "D_%s[%d,%d]", part ? "im" : "re", k % (n * n) / n + 1, k % n + 1);
         else snprintf(name, sizeof name, "T_%s[%d]", (k - 2 * n * n) / n ? "im" : "re", (k - 2 * n * n) % n + 1);
         what = "an output";
-    } else if (i >= s->vr_F && i < s->vr_I)
-        snprintf(name, sizeof name, "F_%s[%d]", (i - s->vr_F) / n ? "im" : "re", (i - s->vr_F) % n + 1), what = "an output";
-    else if (i >= s->vr_I && i < s->vr_L) {
-        int k = (i - s->vr_I) / 13, j = (i - s->vr_I) % 13;
-        if (j == 0) snprintf(name, sizeof name, "interface_name[%d]", k + 1);
-        else if (j < 4) snprintf(name, sizeof name, "interface_ref[%d,%d]", k + 1, j);
-        else snprintf(name, sizeof name, "interface_axes[%d,%d,%d]", k + 1, (j - 4) / 3 + 1, (j - 4) % 3 + 1);
-    } else if (i >= s->vr_L && i < s->vr_L + s->c.n_loads)
-        snprintf(name, sizeof name, "load_name[%d]", i - s->vr_L + 1);
+    } else if (i >= s->L.F && i < s->L.interfaces)
+        snprintf(name, sizeof name, "F_%s[%d]", (i - s->L.F) / n ? "im" : "re", (i - s->L.F) % n + 1), what = "an output";
+    else if (i >= s->L.interfaces && i < s->L.loads) {
+        int k = (i - s->L.interfaces) / UCI_IFACE_STRIDE, j = (i - s->L.interfaces) % UCI_IFACE_STRIDE;
+        if (j == UCI_IFACE_NAME) snprintf(name, sizeof name, "interface_name[%d]", k + 1);
+        else if (j < UCI_IFACE_AXES) snprintf(name, sizeof name, "interface_ref[%d,%d]", k + 1, j - UCI_IFACE_REF + 1);
+        else snprintf(name, sizeof name, "interface_axes[%d,%d,%d]", k + 1, (j - UCI_IFACE_AXES) / 3 + 1, (j - UCI_IFACE_AXES) % 3 + 1);
+    } else if (i >= s->L.loads && i < s->L.loads + s->c.n_loads)
+        snprintf(name, sizeof name, "load_name[%d]", i - s->L.loads + 1);
     else {
         logf_(s, fmi2Error, "logStatusError", "value reference %u is not a settable variable of this type", r);
         return;
@@ -203,10 +209,10 @@ static void instantiated_state(Instance *s) {
     s->real[VR_FREQ] = s->c.f_lo;
     s->real[VR_FMIN] = s->c.f_lo;
     s->real[VR_FMAX] = s->c.f_hi;
-    for (int k = 0; k < s->nt; k++) s->real[VR_TUN + k] = s->c.tun_values[k];
+    for (int k = 0; k < s->nt; k++) s->real[UCI_HEAD + k] = s->c.tun_values[k];
     for (int k = 0; k < s->c.n_if; k++) {
-        for (int j = 0; j < 3; j++) s->real[s->vr_I + 13 * k + 1 + j] = s->c.iface_ref[3 * k + j];
-        for (int j = 0; j < 9; j++) s->real[s->vr_I + 13 * k + 4 + j] = s->c.iface_axes[9 * k + j];
+        for (int j = 0; j < 3; j++) s->real[s->L.interfaces + UCI_IFACE_STRIDE * k + UCI_IFACE_REF + j] = s->c.iface_ref[3 * k + j];
+        for (int j = 0; j < 9; j++) s->real[s->L.interfaces + UCI_IFACE_STRIDE * k + UCI_IFACE_AXES + j] = s->c.iface_axes[9 * k + j];
     }
     s->load_case = 1;
     s->time_is_frequency = 1; /* its start value (fmus/variables.py): a plain simulation is the spectrum */
@@ -247,15 +253,10 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     }
     s->n = s->c.n;
     s->nt = s->c.n_tun;
-    s->vr_tun = VR_TUN;
-    s->vr_D = VR_TUN + s->nt;
-    s->vr_T = s->vr_D + 2 * s->n * s->n;
-    s->vr_U = s->vr_T + 2 * s->n;
-    s->vr_F = s->vr_U + 2 * s->n;
-    s->vr_I = s->vr_F + 2 * s->n;
-    s->vr_L = s->vr_I + 13 * s->c.n_if;
-    s->nvr = s->vr_L + s->c.n_loads;
-    s->vr_V = s->c.kind == UCI_BUSHING ? s->nvr++ : -1;
+    int variants = s->c.kind->set_variants != NULL;
+    uci_layout(&s->L, s->n, s->nt, s->c.n_if, s->c.n_loads, variants);
+    s->nvr = s->L.count;
+    s->vr_V = variants ? s->L.variants : -1;
     s->real = (double *)calloc(s->nvr, sizeof(double));
     s->D = (cplx *)calloc(s->n * s->n, sizeof(cplx));
     s->T = (cplx *)calloc(s->n, sizeof(cplx));
@@ -318,8 +319,8 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
             logf_(s, fmi2Error, "logStatusError", "value reference %u is not a Real variable", vr[k]);
             return fmi2Error;
         }
-        if (!updated && (vr[k] == VR_ECHO || (vr[k] >= (fmi2ValueReference)s->vr_D && vr[k] < (fmi2ValueReference)s->vr_U) ||
-                         (vr[k] >= (fmi2ValueReference)s->vr_F && vr[k] < (fmi2ValueReference)s->vr_I))) {
+        if (!updated && (vr[k] == VR_ECHO || (vr[k] >= (fmi2ValueReference)s->L.D && vr[k] < (fmi2ValueReference)s->L.u) ||
+                         (vr[k] >= (fmi2ValueReference)s->L.F && vr[k] < (fmi2ValueReference)s->L.interfaces))) {
             update(s);
             updated = 1;
         }
@@ -333,12 +334,12 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     fmi2Status status = fmi2OK;
     for (size_t k = 0; k < nvr; k++) {
         fmi2ValueReference r = vr[k];
-        if (r == VR_FREQ || (r >= (fmi2ValueReference)s->vr_U && r < (fmi2ValueReference)s->vr_F)) {
+        if (r == VR_FREQ || (r >= (fmi2ValueReference)s->L.u && r < (fmi2ValueReference)s->L.F)) {
             s->real[r] = value[k];
-        } else if (r >= VR_TUN && r < (fmi2ValueReference)s->vr_D) {
+        } else if (r >= UCI_HEAD && r < (fmi2ValueReference)s->L.D) {
             char msg[UCI_MSG], line[UCI_MSG + 96];
-            if (uci_set_tunable(&s->c, (int)(r - VR_TUN), value[k], msg)) {
-                snprintf(line, sizeof line, "%s = %g refused: %s", s->c.tun_names[r - VR_TUN], value[k], msg);
+            if (uci_set_tunable(&s->c, (int)(r - UCI_HEAD), value[k], msg)) {
+                snprintf(line, sizeof line, "%s = %g refused: %s", s->c.tun_names[r - UCI_HEAD], value[k], msg);
                 report(s, line);
                 status = fmi2Warning;
             } else {
@@ -428,10 +429,10 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     for (size_t k = 0; k < nvr; k++) {
         fmi2ValueReference r = vr[k];
         if (r == VR_STATUS) value[k] = s->status;
-        else if (r >= (fmi2ValueReference)s->vr_I && r < (fmi2ValueReference)s->vr_L && (r - s->vr_I) % 13 == 0)
-            value[k] = s->c.iface_names[(r - s->vr_I) / 13];
-        else if (r >= (fmi2ValueReference)s->vr_L && r < (fmi2ValueReference)(s->vr_L + s->c.n_loads))
-            value[k] = s->c.load_names[r - s->vr_L];
+        else if (r >= (fmi2ValueReference)s->L.interfaces && r < (fmi2ValueReference)s->L.loads && (r - s->L.interfaces) % UCI_IFACE_STRIDE == 0)
+            value[k] = s->c.iface_names[(r - s->L.interfaces) / UCI_IFACE_STRIDE];
+        else if (r >= (fmi2ValueReference)s->L.loads && r < (fmi2ValueReference)(s->L.loads + s->c.n_loads))
+            value[k] = s->c.load_names[r - s->L.loads];
         else {
             logf_(s, fmi2Error, "logStatusError", "value reference %u is not a String variable", r);
             return fmi2Error;
