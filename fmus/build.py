@@ -38,6 +38,8 @@ HERE = Path(__file__).parent
 RUNTIME_SOURCES = (HERE / "runtime.py", HERE.parent / "components" / "evaluation.py")
 EXPORT_SOURCES = HERE / "pythonfmu_export"
 NATIVE_SOURCES = HERE / "native"
+SWEEP_SOURCE = HERE / "frequency_source" / "uci_frequency_sweep.c"
+SWEEP_IDENTIFIER = "uci_frequency_sweep"
 LICENSES = HERE / "licenses"
 BUNDLED_IMPORT = "from components import evaluation  # bundled: replaced by the FMU's own copy of the kernels"
 
@@ -158,6 +160,82 @@ def native_library_win64() -> Path | None:
                                                  f"-I{NATIVE_SOURCES}", *map(str, sources), "-o", out,
                                                  "-Wl,--no-insert-timestamp", "-lm"],  # no PE time stamp
                     sources + headers, ".dll")
+
+
+def _sweep_library(win64: bool = False) -> Path | None:
+    """The frequency-sweep FMU's binary (linux64, or win64 with mingw-w64: None without it)."""
+    headers = sorted(NATIVE_SOURCES.glob("fmi2*.h"))
+    if win64:
+        cc = _compiler("CC_WIN64", ("x86_64-w64-mingw32-gcc",))
+        if cc is None:
+            return None
+        return _compile("sweep-win64", lambda out: [cc, "-std=c99", "-O2", "-shared", "-static-libgcc",
+                                                    f"-I{NATIVE_SOURCES}", str(SWEEP_SOURCE), "-o", out,
+                                                    "-Wl,--no-insert-timestamp"], [SWEEP_SOURCE, *headers], ".dll")
+    cc = _compiler("CC", ("cc", "gcc", "clang"))
+    if cc is None:
+        raise InputError("an SSP archive's frequency-sweep FMU needs a C compiler (C99) on this machine: none "
+                         "found as cc, gcc or clang (set CC to one)")
+    return _compile("sweep", lambda out: [cc, "-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=hidden",
+                                          f"-I{NATIVE_SOURCES}", str(SWEEP_SOURCE), "-o", out],
+                    [SWEEP_SOURCE, *headers], ".so")
+
+
+def build_frequency_sweep(out_dir, start_hz: float, stop_hz: float, step_hz: float) -> Path:
+    """``<out_dir>/frequency_sweep.fmu``: the frequency signal of a system archive (:mod:`fmus.ssp`) — one
+    output, ``frequency`` [Hz] = the communication time — native C for linux64 (and win64 where mingw-w64
+    is installed) with its sources; reproducible like every FMU of ours."""
+    from html import escape
+
+    from .model_description import GUID_PLACEHOLDER
+
+    version = _version()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    text = ("the frequency of a UCI system: output frequency [Hz] = the communication time (the start time "
+            "after initialisation, t + h after each step), wired to every component's frequency input")
+    xml = f'''<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="frequency_sweep" guid="{GUID_PLACEHOLDER}"
+  description="{escape(text)}" author="uci-nvh" version="{escape(version)}"
+  generationTool="uci-nvh {escape(version)} (native C)" variableNamingConvention="structured"
+  numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="{SWEEP_IDENTIFIER}" needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false"
+    providesDirectionalDerivative="false">
+    <SourceFiles><File name="{SWEEP_SOURCE.name}"/></SourceFiles>
+  </CoSimulation>
+  <UnitDefinitions><Unit name="Hz"><BaseUnit s="-1"/></Unit></UnitDefinitions>
+  <DefaultExperiment startTime="{float(start_hz)!r}" stopTime="{float(stop_hz)!r}" stepSize="{float(step_hz)!r}"/>
+  <ModelVariables>
+    <ScalarVariable name="frequency" valueReference="0" causality="output" variability="continuous"
+      initial="calculated" description="the frequency of the system [Hz]: the communication time">
+      <Real unit="Hz"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs><Unknown index="1" dependencies=""/></Outputs>
+    <InitialUnknowns><Unknown index="1" dependencies=""/></InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
+'''.encode()
+    files = [(_sweep_library(), f"binaries/{_platform()}/{SWEEP_IDENTIFIER}.so"),
+             (SWEEP_SOURCE, f"sources/{SWEEP_SOURCE.name}"),
+             (LICENSES / "FMI-2.0-headers.txt", "documentation/licenses/FMI-2.0-headers.txt")]
+    files += [(h, f"sources/{h.name}") for h in sorted(NATIVE_SOURCES.glob("fmi2*.h"))]
+    win = _sweep_library(win64=True)
+    if win is not None:
+        files.append((win, f"binaries/win64/{SWEEP_IDENTIFIER}.dll"))
+    dest = out_dir / "frequency_sweep.fmu"
+    partial = out_dir / ".frequency_sweep.partial.fmu"
+    try:
+        _write_zip(partial, xml, files)
+        os.replace(partial, dest)
+    finally:
+        if partial.exists():
+            partial.unlink()
+    return dest
 
 
 def _pythonfmu_files():

@@ -15,6 +15,26 @@ The annotation (namespace ``urn:uci-nvh:system:1``)::
     </uci:System>
 
 ``uci:Pair`` elements: F = D U + T per component, the interface forces of a pair sum to zero.
+
+What SSP 1.0 itself carries, for any SSP host (libcosim, ecos, fmpy's ``simulate_ssp``):
+
+* every component's connectors: its ``frequency`` input [Hz] and its outputs (``frequency_echo``, D, T);
+* the element ``frequency_sweep`` (a small native FMU, :func:`fmus.build.build_frequency_sweep`): its output
+  ``frequency`` [Hz] is the communication time, wired to every component's ``frequency`` input — the
+  system's frequency as a signal (the components, with ``time_is_frequency`` true, compute the same line
+  from the time);
+* one parameter set, named ``system`` (:data:`PARAMETER_SET`) on every component: ``time_is_frequency``
+  and every tunable the system file sets (the FMUs keep their defaults), so ``--parameterSet system``
+  (ecos) or libcosim's default set configures the whole system at once;
+* the ``DefaultExperiment`` (start and stop: the first and last line) with the step as the Open Simulation
+  Platform annotation a host reads (``osp:FixedStepAlgorithm baseStepSize``; the step is also the
+  annotation's ``frequencyStep``).
+
+What SSP 1.0 cannot express is the coupling itself: UCI substructuring joins impedances — at each line
+the interface forces of a pair sum to zero and their motions are equal, solved for all components at
+once — while SSP connections are causal signal flow, one output feeding inputs one step later. The
+pairing, placements, receiver, loads and targets therefore live in the annotation, which this package
+reads back (:func:`read_system`: ``uci run ARCHIVE.ssp``).
 """
 from __future__ import annotations
 
@@ -37,12 +57,15 @@ NS = {
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     "uci": "urn:uci-nvh:system:1",
+    "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
 }
 for _p, _u in NS.items():
     ET.register_namespace(_p, _u)
 ANNOTATION = "org.uci-nvh.system"
 CONVENTION = "x_global = position + R x_component, R = Rz(az) Ry(ay) Rx(ax), degrees"
 PLACEMENT = ("x", "y", "z", "angle_x", "angle_y", "angle_z")
+PARAMETER_SET = "system"  # the one parameter set of an archive, on every component
+SWEEP = "frequency_sweep"  # the element whose output is the system's frequency
 
 
 def _q(prefix, tag):
@@ -61,16 +84,18 @@ def _value(parent, value):
 
 
 def export_ssp(fmus: dict, connections, out, name: str = "system", parameters: dict | None = None,
-               start_hz: float = 1.0, stop_hz: float = 1000.0, system: dict | None = None) -> str:
+               start_hz: float = 1.0, stop_hz: float = 1000.0, system: dict | None = None,
+               step_hz: float | None = None) -> str:
     """Write ``out`` (.ssp).
 
     Parameters
     ----------
     fmus : {component name: FMU path}
     connections : ("compA.ifaceA", "compB.ifaceB") pairs
-    parameters : {component: {variable: value}} bound in the SSD; every component also gets
-        ``time_is_frequency = true``, so a plain master's time sweep from ``start_hz`` to ``stop_hz`` is the
-        frequency sweep
+    parameters : {component: {variable: value}}: the tunables the system sets, in the archive's one
+        parameter set (:data:`PARAMETER_SET`), which also sets ``time_is_frequency = true`` on every
+        component, so a plain master's time sweep from ``start_hz`` to ``stop_hz`` is the frequency sweep
+    step_hz : the step of that sweep (default: the system's frequency step, else (stop − start) / 100)
     system : optional {"receiver", "frequencies" (start, stop, step), "placements" {component: (position,
         angles_deg)}, "loads" [(name, component, case, scale, spectrum (f, amplitude) or None)], "ntf" (path
         of the receiver's NTF table, HDF5, or None), "ntf_from_model" (the table was tabulated from the
@@ -79,10 +104,24 @@ def export_ssp(fmus: dict, connections, out, name: str = "system", parameters: d
     """
     from fmpy import read_model_description
 
+    from .build import build_frequency_sweep
+
     parameters = parameters or {}
+    if SWEEP in fmus:
+        raise InputError(f"component {SWEEP!r}: the name is the archive's frequency signal; rename the component")
+    if step_hz is None:
+        step_hz = system["frequencies"][2] if system is not None else (float(stop_hz) - float(start_hz)) / 100
+    if not (np.isfinite(step_hz) and step_hz > 0):
+        raise InputError(f"SSP export: the frequency step {step_hz!r} Hz must be > 0")
     root = ET.Element(_q("ssd", "SystemStructureDescription"), version="1.0", name=name)
     ssd_system = ET.SubElement(root, _q("ssd", "System"), name=name)
     elements = ET.SubElement(ssd_system, _q("ssd", "Elements"))
+    sweep = ET.SubElement(elements, _q("ssd", "Component"), name=SWEEP, source=f"resources/{SWEEP}.fmu",
+                          type="application/x-fmu-sharedlibrary")
+    c = ET.SubElement(ET.SubElement(sweep, _q("ssd", "Connectors")), _q("ssd", "Connector"), name=V.FREQUENCY,
+                      kind="output")
+    ET.SubElement(c, _q("ssc", "Real"), unit="Hz")
+    units = {"Hz"}
     for comp, path in fmus.items():
         if not os.path.isfile(path):
             raise InputError(f"component {comp!r}: FMU {path} not found")
@@ -93,21 +132,30 @@ def export_ssp(fmus: dict, connections, out, name: str = "system", parameters: d
         for v in md.modelVariables:
             if v.causality in ("input", "output") and v.type == "Real" and V.is_signal(v.name):
                 c = ET.SubElement(conns, _q("ssd", "Connector"), name=v.name, kind=v.causality)
-                ET.SubElement(c, _q("ssc", "Real"))
-        bindings = ET.SubElement(el, _q("ssd", "ParameterBindings"))
-        binding = ET.SubElement(bindings, _q("ssd", "ParameterBinding"))
-        values = ET.SubElement(binding, _q("ssd", "ParameterValues"))
-        pset = ET.SubElement(values, _q("ssv", "ParameterSet"), version="1.0", name=f"{comp}_parameters")
+                ET.SubElement(c, _q("ssc", "Real"), **({"unit": v.unit} if v.unit else {}))
+                if v.unit:
+                    units.add(v.unit)
+        known = {v.name: v for v in md.modelVariables}
+        settable = {k for k, v in known.items() if v.causality == "parameter"}
+        values = {V.TIME_IS_FREQUENCY: True, **parameters.get(comp, {})}
+        for var in values:
+            if var not in settable:
+                raise InputError(f"component {comp!r}: no parameter {var!r} in {path}"
+                                 + (" (it is not settable)" if var in known else ""))
+        binding = ET.SubElement(ET.SubElement(el, _q("ssd", "ParameterBindings")), _q("ssd", "ParameterBinding"))
+        pset = ET.SubElement(ET.SubElement(binding, _q("ssd", "ParameterValues")), _q("ssv", "ParameterSet"),
+                             version="1.0", name=PARAMETER_SET)
         params = ET.SubElement(pset, _q("ssv", "Parameters"))
-        known = {v.name for v in md.modelVariables}
-        for var, val in {V.TIME_IS_FREQUENCY: True, **parameters.get(comp, {})}.items():
-            if var not in known:
-                raise InputError(f"component {comp!r}: no parameter {var!r} in {path}")
+        for var, val in values.items():
             _value(ET.SubElement(params, _q("ssv", "Parameter"), name=var), val)
     for a, b in connections:
         for end in (a, b):
             if end.split(".", 1)[0] not in fmus:
                 raise InputError(f"connection {a} ↔ {b}: unknown component {end.split('.', 1)[0]!r}")
+    wires = ET.SubElement(ssd_system, _q("ssd", "Connections"))
+    for comp in fmus:  # the frequency as a signal (the coupling itself is the annotation's)
+        ET.SubElement(wires, _q("ssd", "Connection"), startElement=SWEEP, startConnector=V.FREQUENCY,
+                      endElement=comp, endConnector=V.FREQUENCY)
     ann = ET.SubElement(ET.SubElement(ssd_system, _q("ssd", "Annotations")), _q("ssc", "Annotation"), type=ANNOTATION)
     attrs = {"placementConvention": CONVENTION,
              "convention": "F = D U + T per component; the interface forces of a pair sum to zero"}
@@ -132,13 +180,23 @@ def export_ssp(fmus: dict, connections, out, name: str = "system", parameters: d
             el["spectrum"] = f"resources/spectra/load{k + 1}.csv"
             spectra.append((el["spectrum"], spectrum))
         ET.SubElement(node, _q("uci", "Load"), el)
-    ET.SubElement(root, _q("ssd", "DefaultExperiment"), startTime=repr(float(start_hz)),
-                  stopTime=repr(float(stop_hz)))
+    defs = ET.SubElement(root, _q("ssd", "Units"))  # what the connectors' unit attributes refer to
+    for unit in sorted(units):
+        ET.SubElement(ET.SubElement(defs, _q("ssc", "Unit"), name=unit), _q("ssc", "BaseUnit"),
+                      **{k: str(e) for k, e in V.UNITS.get(unit, {}).items()})
+    experiment = ET.SubElement(root, _q("ssd", "DefaultExperiment"), startTime=repr(float(start_hz)),
+                               stopTime=repr(float(stop_hz)))
+    osp = ET.SubElement(ET.SubElement(experiment, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
+                        type="com.opensimulationplatform")
+    ET.SubElement(ET.SubElement(osp, _q("osp", "Algorithm")), _q("osp", "FixedStepAlgorithm"),
+                  baseStepSize=repr(float(step_hz)))
     xml = ET.tostring(root, xml_declaration=True, encoding="UTF-8")
     try:
-        with atomic_path(out) as tmp:
-            with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+        with tempfile.TemporaryDirectory(prefix="uci_sweep_") as tmp, atomic_path(out) as target:
+            sweep_fmu = build_frequency_sweep(tmp, start_hz, stop_hz, step_hz)
+            with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
                 z.writestr("SystemStructure.ssd", xml)
+                z.write(sweep_fmu, f"resources/{SWEEP}.fmu")
                 for comp, path in fmus.items():
                     z.write(path, f"resources/{comp}.fmu")
                 if system is not None and system.get("ntf"):
@@ -196,6 +254,8 @@ def read_system(ssp_path) -> dict:
     _safe_extract(path, folder)
     comps = {}
     for el in root.iter(_q("ssd", "Component")):
+        if el.get("name") == SWEEP and el.get("source") == f"resources/{SWEEP}.fmu":
+            continue  # the frequency signal, not a component of the system
         params = {}
         for p in el.iter(_q("ssv", "Parameter")):
             for v in p:

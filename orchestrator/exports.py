@@ -8,7 +8,7 @@ import tempfile
 from components.errors import InputError
 
 from .io import all_or_nothing, prepare_output_folder
-from .registry import make_builtin_recorded, model_ntf, shipped_parts
+from .registry import BUILTIN, make_builtin_recorded, model_ntf, shipped_parts
 
 
 @all_or_nothing
@@ -78,7 +78,8 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
         if system == "test-structure":
             names = [n for n, (kind, _) in shipped_parts(quick).items() if kind == "cross_structure"]
             build_fmus(names, tmp, quick=quick, progress=progress, native=native)
-            export_ssp({n: os.path.join(tmp, f"{n}.fmu") for n in names}, connections(), out, name=system)
+            export_ssp({n: os.path.join(tmp, f"{n}.fmu") for n in names}, connections(), out, name=system,
+                       step_hz=1.0)
             return [f"wrote {out}"]
         spec = load_system(system)
         fmus, params, built = {}, {}, {}
@@ -91,15 +92,25 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
             if c.fmu is not None:
                 fmus[name], params[name] = c.fmu, dict(c.parameters)
                 continue
+            # the FMU keeps the part's defaults; the tunables the file sets travel in the archive's
+            # parameter set (what a partner's tool changes), the build parameters in the FMU itself
             record = None
             if c.kind is not None:
-                comp, record = make_builtin_recorded(c.kind, c.parameters, name)
+                known = BUILTIN[c.kind].PARAMETERS if c.kind in BUILTIN else c.parameters  # (unknown: refused below)
+                build = {k: v for k, v in c.parameters.items() if k in known}
+                comp, record = make_builtin_recorded(c.kind, build, name)
+                params[name] = {k: v for k, v in c.parameters.items() if k not in build}
             else:
                 comp = read_component(c.file, name)
+                params[name] = dict(c.parameters)
             comp.name = name
-            if c.file is not None and c.parameters:
-                comp.set_parameters(c.parameters)
+            unknown = sorted(set(params[name]) - set(comp.tunable_parameters()))
+            if unknown:
+                raise InputError(f"component {name!r}: unknown parameter(s) {unknown}; its tunables are "
+                                 f"{', '.join(comp.tunable_parameters()) or 'none'}")
             fmus[name] = str(build_fmu(comp, tmp, name, native=native, build=record))
+            if params[name]:
+                comp.set_parameters(params[name])  # as the system has it (its model NTF, below)
             built[name] = comp
         model_ntf(spec, built)  # a receiver's own acoustic model travels as its table on the system's lines
         f = spec.frequencies

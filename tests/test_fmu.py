@@ -519,7 +519,7 @@ def test_ecos_command_line_runs_the_native_fmu_without_any_setup(block, fmus, tm
     ssp = export_ssp({"b": str(fmus["native"])}, [], tmp_path / "one.ssp", name="one", start_hz=0.0, stop_hz=1200.0)
     clean = {"PATH": "/usr/bin:/bin", "LD_LIBRARY_PATH": env["LD_LIBRARY_PATH"], "HOME": str(tmp_path)}
     proc = subprocess.run([str(tmp_path / "ecos"), "simulate", "--path", str(ssp), "--stopTime", "1200",
-                           "--stepSize", "10", "--parameterSet", "b_parameters"], capture_output=True, text=True,
+                           "--stepSize", "10", "--parameterSet", "system"], capture_output=True, text=True,
                           timeout=300, env=clean, cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout[-1000:] + proc.stderr[-1000:]
     csvs = [p for p in tmp_path.glob("*.csv")]
@@ -562,7 +562,7 @@ def test_ecos_command_line_runs_a_pythonfmu_fmu_with_the_documented_recipe(block
     clean = {"PATH": "/usr/bin:/bin", "LD_LIBRARY_PATH": env["LD_LIBRARY_PATH"], "HOME": str(tmp_path),
              "LD_PRELOAD": libpy, "PYTHONHOME": sys.base_prefix, "PYTHONPATH": site.getsitepackages()[0]}
     proc = subprocess.run([str(tmp_path / "ecos"), "simulate", "--path", str(ssp), "--stopTime", "1200",
-                           "--stepSize", "10", "--parameterSet", "b_parameters"], capture_output=True, text=True,
+                           "--stepSize", "10", "--parameterSet", "system"], capture_output=True, text=True,
                           timeout=300, env=clean, cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout[-1000:] + proc.stderr[-1000:]
     lines = next(tmp_path.glob("*.csv")).read_text().splitlines()
