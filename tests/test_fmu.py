@@ -690,3 +690,54 @@ def test_same_name_fmus_load_together_and_active_ones_are_refused(tmp_path):
     assert own  # two FMUs built under one name give each its own component
     for msg in active:
         assert "active.fmu" in msg and "passivity" in msg
+
+
+@pytest.fixture(scope="module")
+def fmusim(tmp_path_factory):
+    """fmusim, the Modelica Association's reference FMI host (C), built from tests/hosts/reference-fmus;
+    skipped with the reason where its build dependencies are missing."""
+    missing = [d for d in ("/usr/include/libxml2", "/usr/include/minizip", "/usr/include/sundials")
+               if not os.path.isdir(d)]
+    if missing or shutil.which("gcc") is None:
+        pytest.skip(f"fmusim cannot be built here (needs gcc and apt-get install libxml2-dev libminizip-dev "
+                    f"libsundials-dev; missing {missing or ['gcc']})")
+    exe = tmp_path_factory.mktemp("fmusim") / "fmusim"
+    proc = subprocess.run(["bash", os.path.join(os.path.dirname(__file__), "hosts", "build_fmusim.sh"), str(exe)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return exe
+
+
+def test_fmusim_runs_both_kinds(block, fmus, fmusim, tmp_path):
+    """The reference host runs both kinds with its defaults of the model description (the default
+    experiment: the spectrum): the native FMU in a bare environment (no Python anywhere), the pythonfmu
+    FMU through the recipe of docs/component-contract.md run literally; D at the echoed frequencies as in
+    process."""
+    import re
+
+    from fmpy import read_model_description
+
+    doc = open(os.path.join(os.path.dirname(__file__), "..", "docs", "component-contract.md")).read()
+    recipe = "\n".join(x.strip() for x in re.findall(r"^    export \w+=.*$", doc, re.M))
+    names = ["frequency_echo", "D_re[1,1]", "D_im[3,9]"]
+    for kind in KINDS:
+        out = tmp_path / f"{kind}.csv"
+        cmd = [str(fmusim), *sum((["--output-variable", n] for n in names), []), "--output-interval", "50",
+               "--output-file", str(out), str(fmus[kind])]
+        bare = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
+        if kind == "native":
+            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=bare, cwd=tmp_path)
+        else:  # the documented recipe, then the host
+            script = recipe + "\nexec " + " ".join(f"'{c}'" for c in cmd)
+            proc = subprocess.run(["bash", "-c", script], capture_output=True, text=True, timeout=300,
+                                  env={**bare, "PATH": os.path.dirname(sys.executable) + ":/usr/bin:/bin"},
+                                  cwd=tmp_path)
+        assert proc.returncode == 0, (kind, proc.stdout[-1000:], proc.stderr[-1000:])
+        rows = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
+        assert np.array_equal(rows[:, 0], rows[:, 1]), kind  # time is frequency, by default
+        experiment = read_model_description(str(fmus[kind])).defaultExperiment
+        assert rows[-1, 1] == float(experiment.stopTime) and len(rows) >= 10
+        D, _ = block.dynamic_stiffness(rows[:, 1])
+        scale = np.abs(D).max()
+        assert np.abs(rows[:, 2] - D[:, 0, 0].real).max() <= 1e-12 * scale, kind
+        assert np.abs(rows[:, 3] - D[:, 2, 8].imag).max() <= 1e-12 * scale, kind
