@@ -1,6 +1,7 @@
 """FMI 2.0 rules our component FMUs rely on, tested on both kinds: reproducible archives, fmi2Reset and start
 values, every resource-URI form, a plain simulate giving the spectrum, the model structure and descriptions,
 documentation and licences inside, two native FMUs' sources in one binary, the glibc baseline."""
+import functools
 import zipfile
 
 import numpy as np
@@ -21,6 +22,28 @@ def _part(loss_scale=1.0):
                       loads={"one": rng.normal(size=9), "two": rng.normal(size=9) + 1j * rng.normal(size=9)})
     c.set_parameters({"loss_scale": loss_scale})
     return c
+
+
+PARTS = ("reduced", "bushing", "table")  # every kind of component an FMU carries
+
+
+@functools.lru_cache(maxsize=None)
+def _component(which):
+    """A component of each kind an FMU carries: a reduced part with real and complex loads, a reduced
+    rubber bushing (with rubber_variants), a D(f) table with a load case."""
+    if which == "reduced":
+        return _part()
+    if which == "bushing":
+        from components.fe.rubber import default_rubber
+        from components.parts.bushing import Bushing
+
+        return Bushing(0.012, 0.03, 0.06, default_rubber(), n_radial=4).reduced()
+    from components.formats.tables import TabulatedComponent
+
+    f = np.linspace(10.0, 500.0, 7)
+    D = np.array([np.diag(np.full(6, 1e6 + 1e3j * x)) for x in f])
+    return TabulatedComponent("tab", [{"name": "a", "ref_point": [0.0, 0.0, 0.0]}], f, D,
+                              T_table=np.outer(f, np.arange(1.0, 7.0)))
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -70,8 +93,13 @@ def start(fmu, t0=3.0):
 
 a = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="a")
 a.instantiate()
-a.setReal([var["loss_scale"].valueReference], [2.5])
-a.setInteger([var["load_case"].valueReference], [2])
+for v in md.modelVariables:  # every parameter to another admissible value
+    if v.causality == "parameter" and v.type == "Real":
+        a.setReal([v.valueReference], [1.1 * float(v.start)])
+    elif v.causality == "parameter" and v.type == "Boolean" and v.name != "time_is_frequency":
+        a.setBoolean([v.valueReference], [v.start not in ("true", "1")])
+if int(var["n_loads"].start) >= 2:
+    a.setInteger([var["load_case"].valueReference], [2])
 a.setBoolean([var["time_is_frequency"].valueReference], [True])
 a.setReal([var["u_re[1]"].valueReference, var["frequency"].valueReference], [0.3, 77.0])
 start(a, 40.0)
@@ -92,16 +120,22 @@ print("RESULT " + json.dumps({"after": after, "fresh": fresh, "changed": changed
 """
 
 
+@pytest.mark.parametrize("part", PARTS)
 @pytest.mark.parametrize("kind", KINDS)
-def test_reset_returns_to_the_instantiated_state(tmp_path, kind):
+def test_reset_returns_to_the_instantiated_state(tmp_path, kind, part):
     """fmi2Reset: every variable as in a fresh instance — tunables, load case, time_is_frequency, inputs and
     outputs (FMI 2.0 §2.1.6: the state after fmi2Instantiate); the native kind kept them as set."""
     from fmus.build import build_fmu
 
-    path = build_fmu(_part(), tmp_path, "part", native=kind == "native")
+    comp = _component(part)
+    path = build_fmu(comp, tmp_path, "part", native=kind == "native")
     r = run_script(RESET_SCRIPT, path)
-    assert r["changed"]["loss_scale"] == 2.5 and r["changed"]["load_case"] == 2
-    assert r["changed"]["D_im[1,1]"] != r["fresh"]["D_im[1,1]"]
+    for name, value in comp.tunable_parameters().items():
+        assert r["changed"][name] == pytest.approx(1.1 * value, rel=1e-15), name
+    if part == "reduced":
+        assert r["changed"]["load_case"] == 2
+    if comp.tunable_parameters():
+        assert r["changed"]["D_im[1,1]"] != r["fresh"]["D_im[1,1]"]
     diff = {k: (r["after"][k], v) for k, v in r["fresh"].items() if r["after"][k] != v}
     assert not diff, diff
     # and a fresh instance holds the model description's start values (initial = exact; the frequency input
@@ -381,20 +415,22 @@ fmu.enterInitializationMode()
 var = {v.name: v for v in md.modelVariables}
 get = {"Real": fmu.getReal, "Integer": fmu.getInteger, "Boolean": fmu.getBoolean, "String": fmu.getString}
 put = {"Real": fmu.setReal, "Integer": fmu.setInteger, "Boolean": fmu.setBoolean, "String": fmu.setString}
-new = {"Real": 0.4321, "Integer": 2, "Boolean": False, "String": "renamed"}
+new = {"Real": lambda x: 0.4321 if x != 0.4321 else 0.5, "Integer": lambda x: 2, "Boolean": lambda x: not x,
+       "String": lambda x: "renamed"}
 out = {}
 for v in md.modelVariables:
     before = get[v.type]([v.valueReference])[0]
     messages.clear()
     try:
-        put[v.type]([v.valueReference], [new[v.type]])
+        put[v.type]([v.valueReference], [new[v.type](before)])
         refused = False
     except Exception:
         refused = True
     after = get[v.type]([v.valueReference])[0]
     status = fmu.getString([var["status_message"].valueReference])[0].decode()
     out[v.name] = {"causality": v.causality, "variability": v.variability, "refused": refused,
-                   "changed": after != before, "said": " ".join(messages) + " " + status,
+                   "changed": after != before and not (after != after and before != before),  # NaN stays NaN
+                   "said": " ".join(messages) + " " + status,
                    "after": after.decode() if isinstance(after, bytes) else after}
 fmu.exitInitializationMode()
 fmu.terminate(); fmu.freeInstance()
@@ -402,8 +438,9 @@ print("RESULT " + json.dumps(out), flush=True)
 """
 
 
+@pytest.mark.parametrize("part", PARTS)
 @pytest.mark.parametrize("kind", KINDS)
-def test_every_variable_set_is_applied_or_refused_by_name(tmp_path, kind):
+def test_every_variable_set_is_applied_or_refused_by_name(tmp_path, kind, part):
     """Each variable set before initialisation, as FMI 2.0 allows a host to: parameters and inputs take the
     value; what the FMU was built with (counts, declared range, interface names, reference points and axes,
     load names) is declared constant, and setting it — or an output — is refused (fmi2Error) with a message
@@ -411,20 +448,24 @@ def test_every_variable_set_is_applied_or_refused_by_name(tmp_path, kind):
     ignored)."""
     from fmus.build import build_fmu
 
-    r = run_script(SET_SCRIPT, build_fmu(_part(), tmp_path, "part", native=kind == "native"))
+    comp = _component(part)
+    r = run_script(SET_SCRIPT, build_fmu(comp, tmp_path, "part", native=kind == "native"))
     constants = ["n_interfaces", "n_loads", "frequency_min", "frequency_max", "interface_name[1]",
-                 "interface_ref[1,2]", "interface_axes[1,3,2]", "load_name[2]"]
+                 "interface_ref[1,2]", "interface_axes[1,3,2]"] + (["load_name[2]"] if part == "reduced" else [])
     for name in constants:
         assert (r[name]["causality"], r[name]["variability"]) == ("local", "constant"), name
     for name, v in r.items():
-        if v["causality"] in ("parameter", "input"):
+        if name == "load_case" and len(comp.load_cases) < 2:  # load_case = 2 of fewer: refused by value
+            assert not v["changed"] and "load_case = 2 refused" in v["said"], (name, v)
+        elif v["causality"] in ("parameter", "input"):
             assert v["changed"], (name, v)
             assert not v["refused"], (name, v)
         else:  # fmi2Error, a message naming it (status_message itself then holds the refusal)
             assert v["refused"], (name, v)
             assert not v["changed"] or name == "status_message" and "cannot be set" in v["after"], (name, v)
             assert name in v["said"] and "cannot be set" in v["said"], (name, v)
-    assert r["loss_scale"]["after"] == 0.4321 and r["load_case"]["after"] == 2
+    if part == "reduced":
+        assert r["loss_scale"]["after"] == 0.4321 and r["load_case"]["after"] == 2
 
 
 WIN_HOST_C = r"""
