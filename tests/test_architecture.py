@@ -202,3 +202,32 @@ def test_every_input_route_joins_the_route_matrix():
         raise AssertionError(f"uci {c}: join the route matrix (tests/test_routes.py ROUTES) or say in NOT_A_ROUTE "
                              "why it is not a route")
     assert {"ssp:pythonfmu", "ssp:native"} <= routes, "both FMU kinds"
+
+
+def test_every_data_file_of_the_packages_is_installed():
+    """Each tracked non-Python file inside the packages (C sources and headers the FMU build compiles,
+    licences, shipped systems) matches a [tool.setuptools.package-data] pattern, so a regular (non-editable)
+    install carries it — a new source file left out would break `uci build --native` only once installed."""
+    import fnmatch
+    import subprocess
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    data = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
+    files = subprocess.run(["git", "ls-files", "components", "fmus", "orchestrator"], cwd=root, capture_output=True,
+                           text=True).stdout.split()
+    if not files:
+        pytest.skip("not a git checkout")
+    missing = []
+    for f in files:
+        if f.endswith(".py"):
+            continue
+        ok = False
+        for package, patterns in data.items():
+            base = package.replace(".", "/") + "/"
+            if f.startswith(base) and any(fnmatch.fnmatch(f[len(base):], p) for p in patterns):
+                ok = True
+        if not ok:
+            missing.append(f)
+    assert not missing, missing

@@ -132,11 +132,15 @@ class ReducedBushing:
         same K and ρ is a sum instead of a solve — equal to the direct solve to round-off (~3e-12 of a line's
         largest entry), each line checked against it by the rule every runtime follows
         (:data:`components.evaluation.SPECTRAL_TOLERANCE`). A change of K or ρ, or other lines, falls back
-        to the direct solve. :meth:`end_variants` undoes it."""
+        to the direct solve. :meth:`end_variants` undoes it (the spectra are kept for the next call on the
+        same lines, K and ρ)."""
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
         self.__dict__.pop("_memo", None)
-        self.__dict__["_spectral"] = SpectralLines(self.harmonics, self.material.bulk_modulus, self.material.rho,
-                                                   f_hz)
+        K, rho = self.material.bulk_modulus, self.material.rho
+        kept = self.__dict__.get("_spectral_kept")  # the same lines, K and ρ again (an optimiser's next
+        if kept is None or not kept.matches(f_hz, K, rho):  # generation): its spectra and checks stand
+            kept = SpectralLines(self.harmonics, K, rho, f_hz)
+        self.__dict__["_spectral"] = self.__dict__["_spectral_kept"] = kept
 
     def end_variants(self) -> None:
         """Back to the direct solve per line (what FMUs of this bushing do)."""
@@ -191,6 +195,7 @@ class ReducedBushing:
         state = dict(self.__dict__)
         state.pop("_memo", None)
         state.pop("_spectral", None)
+        state.pop("_spectral_kept", None)
         return state
 
     # -- file form ----------------------------------------------------------------------------------
