@@ -44,6 +44,7 @@ import shutil
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
+from pathlib import Path
 
 import numpy as np
 
@@ -194,17 +195,20 @@ def export_ssp(fmus: dict, connections, out, name: str = "system", parameters: d
     try:
         with tempfile.TemporaryDirectory(prefix="uci_sweep_") as tmp, atomic_path(out) as target:
             sweep_fmu = build_frequency_sweep(tmp, start_hz, stop_hz, step_hz)
+            entries = [("SystemStructure.ssd", xml), (f"resources/{SWEEP}.fmu", Path(sweep_fmu).read_bytes())]
+            entries += [(f"resources/{comp}.fmu", Path(path).read_bytes()) for comp, path in fmus.items()]
+            if system is not None and system.get("ntf"):
+                entries.append(("resources/ntf.h5", Path(system["ntf"]).read_bytes()))
+            for arc, (fs, amp) in spectra:
+                rows = "\n".join(f"{float(f)!r},{float(a.real)!r},{float(a.imag)!r}"
+                                 for f, a in zip(fs, np.asarray(amp, complex)))
+                entries.append((arc, ("frequency_hz,amplitude_re,amplitude_im\n" + rows + "\n").encode()))
             with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
-                z.writestr("SystemStructure.ssd", xml)
-                z.write(sweep_fmu, f"resources/{SWEEP}.fmu")
-                for comp, path in fmus.items():
-                    z.write(path, f"resources/{comp}.fmu")
-                if system is not None and system.get("ntf"):
-                    z.write(system["ntf"], "resources/ntf.h5")
-                for arc, (fs, amp) in spectra:
-                    rows = "\n".join(f"{float(f)!r},{float(a.real)!r},{float(a.imag)!r}"
-                                     for f, a in zip(fs, np.asarray(amp, complex)))
-                    z.writestr(arc, "frequency_hz,amplitude_re,amplitude_im\n" + rows + "\n")
+                for arc, data in entries:  # reproducibly, as the FMUs: fixed time stamps, mode 0644
+                    info = zipfile.ZipInfo(arc, date_time=(1980, 1, 1, 0, 0, 0))
+                    info.compress_type = zipfile.ZIP_DEFLATED
+                    info.external_attr = 0o100644 << 16
+                    z.writestr(info, data)
     except OSError as exc:
         raise InputError(f"cannot write {out}: {exc.strerror or exc}") from None
     return os.fspath(out)

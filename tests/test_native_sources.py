@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fmus.build import NATIVE_SOURCES
+from fmus.build import NATIVE_SOURCES, SWEEP_SOURCE
 
 EXERCISER = Path(__file__).parent / "data" / "native_exerciser.c"
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-Wshadow", "-Wstrict-prototypes",
@@ -52,13 +52,14 @@ def _compilers():
 
 def test_the_sources_compile_warning_free_under_strict_flags(tmp_path):
     """-std=c99 -Wall -Wextra -pedantic -Werror (and shadowing, prototypes, format checks) with gcc, clang
-    and mingw-w64 where installed, with and without FMI2_FUNCTION_PREFIX and the glibc baseline."""
+    and mingw-w64 where installed, with and without FMI2_FUNCTION_PREFIX and the glibc baseline — the
+    component FMU's sources and the SSP archives' frequency sweep."""
     compilers = _compilers()
     if not compilers:
         pytest.skip("no C compiler here")
     for name, cc in compilers:
         for extra in ([], ["-DFMI2_FUNCTION_PREFIX=P_", "-DUCI_GLIBC_BASELINE"]):
-            for src in sorted(NATIVE_SOURCES.glob("*.c")):
+            for src in sorted(NATIVE_SOURCES.glob("*.c")) + [SWEEP_SOURCE]:
                 proc = subprocess.run([cc, *STRICT, "-O2", *extra, f"-I{NATIVE_SOURCES}", "-c", str(src), "-o",
                                        str(tmp_path / "x.o")], capture_output=True, text=True)
                 assert proc.returncode == 0, (name, src.name, extra, proc.stderr[-3000:])

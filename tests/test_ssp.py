@@ -319,3 +319,21 @@ def test_the_ecos_command_line_runs_the_archive_with_its_one_parameter_set(two_p
         d = np.array([float(r[col["D_im[2,3]"]]) for r in rows])
         want = part.dynamic_stiffness(f)[0][:, 1, 2].imag
         assert f.max() >= 1000.0 and np.abs(d - want).max() <= 1e-5 * np.abs(want).max(), c
+
+
+def test_the_same_system_gives_a_byte_identical_archive(two_parts, tmp_path):
+    """Exported twice from the same FMUs: the same bytes (fixed time stamps and modes, as the FMUs), so an
+    archive's sha256 pin survives a re-export."""
+    import zipfile
+
+    from fmus.ssp import export_ssp
+
+    ssp, _ = two_parts
+    with zipfile.ZipFile(ssp) as z:
+        z.extractall(tmp_path / "x")
+    fmus = {c: str(tmp_path / "x" / "resources" / f"{c}.fmu") for c in ("a", "b")}
+    kw = dict(name="two", start_hz=10.0, stop_hz=2000.0, parameters={"b": {"loss_scale": 2.0}},
+              system={"receiver": "b", "frequencies": (10.0, 2000.0, 10.0), "placements": {}, "loads": []})
+    one = export_ssp(fmus, [("a.a", "b.a")], tmp_path / "one.ssp", **kw)
+    two = export_ssp(fmus, [("a.a", "b.a")], tmp_path / "two.ssp", **kw)
+    assert open(one, "rb").read() == open(two, "rb").read() == open(ssp, "rb").read()
