@@ -15,7 +15,6 @@ import ctypes
 import os
 import shutil
 import tempfile
-import zipfile
 
 import numpy as np
 
@@ -24,17 +23,12 @@ from components.contract import Interface, check_load_case
 from components.errors import InputError, UCIWarning
 
 from . import variables as V
+from .archive import safe_extract
 
 
 def _safe_extract(path: str, target: str) -> None:
-    """Extract an FMU, refusing entries that would land outside ``target``."""
-    root = os.path.realpath(target)
-    with zipfile.ZipFile(path) as z:
-        for info in z.infolist():
-            dest = os.path.realpath(os.path.join(root, info.filename))
-            if not (dest == root or dest.startswith(root + os.sep)):
-                raise InputError(f"{path}: zip entry {info.filename!r} escapes the extraction folder")
-        z.extractall(root)
+    """Extract an FMU under the limits of :mod:`fmus.archive` (paths inside, sizes bounded)."""
+    safe_extract(path, target)
 
 
 _EXTRACTED: dict = {}  # (path, mtime, size) -> [folder, open instances]

@@ -238,41 +238,80 @@ def _cleanup():
         shutil.rmtree(d, ignore_errors=True)
 
 
+def _parameter_value(tag: str, text, where: str):
+    """An ``ssv:`` parameter value, strictly: Real a finite number, Integer an integer, Boolean true/false
+    (or 1/0), String as written; anything else an InputError naming it."""
+    if text is None:
+        raise InputError(f"{where}: no value attribute")
+    if tag == "Boolean":
+        if text not in ("true", "false", "1", "0"):
+            raise InputError(f"{where}: Boolean value {text!r} is not true or false")
+        return text in ("true", "1")
+    if tag == "Integer":
+        try:
+            return int(text)
+        except ValueError:
+            raise InputError(f"{where}: Integer value {text!r} is not an integer") from None
+    if tag == "Real":
+        try:
+            value = float(text)
+        except ValueError:
+            raise InputError(f"{where}: Real value {text!r} is not a number") from None
+        if not np.isfinite(value):
+            raise InputError(f"{where}: Real value {text!r} is not finite")
+        return value
+    if tag == "String":
+        return text
+    raise InputError(f"{where}: parameter type ssv:{tag} is not one an FMU of this system takes")
+
+
 def read_system(ssp_path) -> dict:
     """A UCI system from an archive written by :func:`export_ssp`: {"name", "receiver", "frequencies",
     "components" {name: (FMU path, {parameter: value})}, "placements", "connections", "loads"} with the FMUs
-    extracted into a temporary folder (removed at exit). A malformed archive is an error naming it."""
-    from .loader import _safe_extract
+    extracted into a temporary folder (removed at exit).
+
+    The archive is untrusted input (:mod:`fmus.archive`): its size and entries are checked before anything
+    is extracted, and every file it names — FMUs, spectra, the NTF table — must be an entry of the archive
+    itself (no absolute path, no ``..``, nothing outside it). A malformed archive or value is an error naming
+    the archive, the element and the value."""
+    from .archive import check_archive, member_name, safe_extract
 
     path = os.fspath(ssp_path)
     try:
         with zipfile.ZipFile(path) as z:
+            names = {i.filename for i in check_archive(z, path)}
+            if "SystemStructure.ssd" not in names:
+                raise InputError(f"{path}: not an SSP archive (no SystemStructure.ssd)")
             root = ET.fromstring(z.read("SystemStructure.ssd"))
-    except (OSError, zipfile.BadZipFile, KeyError, ET.ParseError) as exc:
+    except (OSError, zipfile.BadZipFile, ET.ParseError, EOFError) as exc:
         raise InputError(f"{path}: not a readable SSP archive ({exc})") from None
     node = _system_node(root)
     if node is None or node.get("receiver") is None:
         raise InputError(f"{path}: no UCI system annotation ({ANNOTATION}); export it with uci export-ssp SYSTEM")
-    folder = tempfile.mkdtemp(prefix="uci_ssp_")
-    _EXTRACTED.append(folder)
-    _safe_extract(path, folder)
+
+    def inside(name, what, suffix=""):
+        """An entry the archive must hold (checked before anything is extracted)."""
+        member_name(name, path, what)
+        if name not in names or (suffix and not name.endswith(suffix)):
+            raise InputError(f"{path}: {what} {name!r} is not {'a ' + suffix + ' ' if suffix else 'an '}entry of "
+                             "the archive: an archive runs and reads only what it carries")
+        return name
+
     comps = {}
     for el in root.iter(_q("ssd", "Component")):
-        if el.get("name") == SWEEP and el.get("source") == f"resources/{SWEEP}.fmu":
+        name = el.get("name")
+        if name == SWEEP and el.get("source") == f"resources/{SWEEP}.fmu":
             continue  # the frequency signal, not a component of the system
+        where = f"{path}: component {name!r}"
+        if name in comps:
+            raise InputError(f"{where}: defined twice")
         params = {}
         for p in el.iter(_q("ssv", "Parameter")):
             for v in p:
-                tag = v.tag.split("}")[1]
-                if p.get("name") == V.TIME_IS_FREQUENCY:
-                    continue
-                text = v.get("value")
-                params[p.get("name")] = (text == "true" if tag == "Boolean" else int(text) if tag == "Integer"
-                                         else float(text) if tag == "Real" else text)
-        fmu = os.path.join(folder, el.get("source"))
-        if not os.path.isfile(fmu):
-            raise InputError(f"{path}: component {el.get('name')!r}: {el.get('source')} is not in the archive")
-        comps[el.get("name")] = (fmu, params)
+                value = _parameter_value(v.tag.split("}")[-1], v.get("value"), f"{where}: parameter {p.get('name')!r}")
+                if p.get("name") != V.TIME_IS_FREQUENCY:  # the archive's hosts' switch, not the system's
+                    params[p.get("name")] = value
+        comps[name] = (inside(el.get("source"), f"component {name!r}: source", ".fmu"), params)
 
     def num(el, key):
         try:
@@ -282,20 +321,32 @@ def read_system(ssp_path) -> dict:
 
     placements = {el.get("component"): ([num(el, k) for k in PLACEMENT[:3]], [num(el, k) for k in PLACEMENT[3:]])
                   for el in node if el.tag == _q("uci", "Placement")}
+    load_nodes = [el for el in node if el.tag == _q("uci", "Load")]
+    for el in load_nodes:
+        if el.get("spectrum"):
+            inside(el.get("spectrum"), f"load {el.get('name')!r}: spectrum")
+    ntf = node.get("ntf")
+    if ntf is not None:
+        inside(ntf, "NTF table")
+    folder = tempfile.mkdtemp(prefix="uci_ssp_")
+    _EXTRACTED.append(folder)
+    safe_extract(path, folder)
     loads = []
-    for el in node:
-        if el.tag != _q("uci", "Load"):
-            continue
+    for el in load_nodes:
         spectrum = None
         if el.get("spectrum"):
-            data = np.loadtxt(os.path.join(folder, el.get("spectrum")), delimiter=",", skiprows=1, ndmin=2)
+            where = f"{path}: load {el.get('name')!r}: spectrum {el.get('spectrum')}"
+            try:
+                data = np.loadtxt(os.path.join(folder, el.get("spectrum")), delimiter=",", skiprows=1, ndmin=2)
+            except (OSError, ValueError) as exc:
+                raise InputError(f"{where}: not a table of frequency_hz, amplitude_re, amplitude_im ({exc})") from None
+            if data.shape[1] != 3 or len(data) < 1:
+                raise InputError(f"{where}: expected the columns frequency_hz, amplitude_re, amplitude_im")
             spectrum = (data[:, 0], data[:, 1] + 1j * data[:, 2])
         loads.append((el.get("name"), el.get("component"), el.get("case"), num(el, "scale"), spectrum))
-    ntf = node.get("ntf")
-    if ntf is not None and not os.path.isfile(os.path.join(folder, ntf)):
-        raise InputError(f"{path}: its NTF table {ntf} is not in the archive")
     return {"name": root.get("name"), "receiver": node.get("receiver"),
             "ntf": None if ntf is None else os.path.join(folder, ntf), "ntf_from_model": node.get("ntfSource") == "model",
             "frequencies": tuple(num(node, k) for k in ("frequencyStart", "frequencyStop", "frequencyStep")),
-            "components": comps, "placements": placements, "loads": loads,
+            "components": {n: (os.path.join(folder, src), params) for n, (src, params) in comps.items()},
+            "placements": placements, "loads": loads,
             "connections": [(p.get("a"), p.get("b")) for p in node if p.tag == _q("uci", "Pair")]}

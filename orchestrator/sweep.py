@@ -225,6 +225,22 @@ def _key(model, points, chunk_size: int) -> str:
     return h.hexdigest()[:16]
 
 
+def _checkpoint_folder(out: str, key: str) -> str:
+    """``OUT/.sweep/KEY``, made if needed — inside ``OUT``: a ``.sweep`` (or key folder) that is a symbolic
+    link, or resolves elsewhere, is refused, so checkpoints are never written or read outside ``--out``."""
+    root = os.path.realpath(out)
+    base = os.path.join(out, ".sweep")
+    folder = os.path.join(base, key)
+    for p in (base, folder):
+        if os.path.islink(p) or (os.path.exists(p) and not os.path.isdir(p)):
+            raise InputError(f"{p}: the sweep's checkpoint folder is a link or a file, not a folder inside the "
+                             "output folder: refused (remove it)")
+    os.makedirs(folder, exist_ok=True)
+    if not os.path.realpath(folder).startswith(root + os.sep):
+        raise InputError(f"{folder}: the sweep's checkpoint folder resolves outside the output folder: refused")
+    return folder
+
+
 def run_points(model, points: list[dict], out: str, scheduler: str | None = None, chunk_size: int = 8,
                workers: int | None = None, progress: bool = True) -> dict:
     """Evaluate all points in chunks; returns the stacked results (see :func:`evaluate_points`)."""
@@ -235,8 +251,7 @@ def run_points(model, points: list[dict], out: str, scheduler: str | None = None
     if not points:
         raise InputError("sweep: no points to evaluate")
     model.evaluate()  # fail fast (singular system, bad data) before any worker starts
-    folder = os.path.join(final_path(out), ".sweep", _key(model, points, chunk_size))  # kept on interrupt
-    os.makedirs(folder, exist_ok=True)
+    folder = _checkpoint_folder(final_path(out), _key(model, points, chunk_size))  # kept on interrupt
     chunks = [points[i:i + chunk_size] for i in range(0, len(points), chunk_size)]
     path_of = [os.path.join(folder, f"chunk_{k:05d}.npz") for k in range(len(chunks))]
     todo = [k for k, p in enumerate(path_of) if not os.path.exists(p)]

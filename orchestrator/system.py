@@ -385,8 +385,16 @@ def _from_ssp(path) -> SystemSpec:
     for name, (fmu, params) in s["components"].items():
         check_name(name, "component", path)
         pos, ang = s["placements"].get(name, ([0.0] * 3, [0.0] * 3))
-        comps[name] = ComponentSpec(name, fmu=fmu, parameters=params,
-                                    placement=Placement(np.asarray(pos, float), np.asarray(ang, float)))
+        where = f"{path}: component {name!r} placement"  # the checks of the TOML route
+        pos, ang = _vec3(pos, f"{where}.position"), _vec3(ang, f"{where}.angles_deg")
+        check_angles(ang, where)
+        comps[name] = ComponentSpec(name, fmu=fmu, parameters=params, placement=Placement(pos, ang))
+    for name in s["placements"]:
+        if name not in comps:
+            raise InputError(f"{path}: a placement of {name!r}, which is not a component of the archive")
+    for n, _, _, scale, spectrum in s["loads"]:
+        if not np.isfinite(scale) or (spectrum is not None and not np.all(np.isfinite(spectrum[1]))):
+            raise InputError(f"{path}: load {n!r}: its scale and spectrum must be finite numbers")
     loads = [LoadSpec(check_name(n, "load", path), c, case, scale, spectrum)
              for n, c, case, scale, spectrum in s["loads"]]
     for ld in loads:

@@ -1,0 +1,183 @@
+"""Hostile inputs, table-driven: each case is a file or value a partner (or an attacker) could hand us, and
+the one clean refusal it must get — a message naming the file, element and value, no traceback, nothing
+read, run or extracted from outside the input."""
+import os
+import subprocess
+import sys
+import zipfile
+
+import pytest
+
+from components.errors import InputError
+
+
+@pytest.fixture(scope="module")
+def archive(tmp_path_factory):
+    """A small SSP archive (two native parts, a load with a spectrum) to mutate."""
+    import numpy as np
+
+    from fmus.build import build_fmu
+    from fmus.ssp import export_ssp
+    from test_fmi_conformance import _part
+
+    d = tmp_path_factory.mktemp("hostile")
+    fmus = {k: str(build_fmu(_part(), d, k, native=True)) for k in ("a", "b")}
+    spectrum = (np.array([0.0, 100.0, 1000.0]), np.array([1.0, 2.0, 2.0]))
+    return export_ssp(fmus, [("a.a", "b.a")], d / "two.ssp", name="two", start_hz=10.0, stop_hz=100.0,
+                      parameters={"b": {"loss_scale": 2.0}},
+                      system={"receiver": "b", "frequencies": (10.0, 100.0, 10.0), "placements":
+                              {"a": ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0])},
+                              "loads": [("l", "a", "one", 1.0, spectrum)]})
+
+
+def _rewrite(src, dst, ssd=None, extra=()):
+    """A copy of archive ``src`` with its SSD text changed by ``ssd`` and entries ``extra`` added:
+    [(ZipInfo or name, bytes)]."""
+    with zipfile.ZipFile(src) as z, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as out:
+        for info in z.infolist():
+            data = z.read(info)
+            if info.filename == "SystemStructure.ssd" and ssd is not None:
+                data = ssd(data.decode()).encode()
+            out.writestr(info, data)
+        for info, data in extra:
+            out.writestr(info, data)
+    return dst
+
+
+def _symlink_entry():
+    info = zipfile.ZipInfo("resources/link")
+    info.external_attr = (0o120777 << 16)
+    return info, b"/etc/passwd"
+
+
+BOMB = 64 << 20  # zeros: deflate makes ~64 kB of them
+
+CASES = {
+    "FMU from an absolute path": (lambda s: s.replace('source="resources/a.fmu"', 'source="{fmu}"'), (),
+                                  "is not a path inside the archive"),
+    "FMU from outside by ..": (lambda s: s.replace('source="resources/a.fmu"', 'source="../../../etc/passwd"'), (),
+                               "is not a path inside the archive"),
+    "FMU the archive lacks": (lambda s: s.replace('source="resources/a.fmu"', 'source="resources/zz.fmu"'), (),
+                              "is not a .fmu entry of the archive"),
+    "FMU that is not an .fmu": (lambda s: s.replace('source="resources/a.fmu"', 'source="SystemStructure.ssd"'), (),
+                                "is not a .fmu entry"),
+    "spectrum from outside": (lambda s: s.replace('spectrum="resources/spectra/load1.csv"',
+                                                  'spectrum="../../../../../../etc/passwd"'), (),
+                              "is not a path inside the archive"),
+    "spectrum the archive lacks": (lambda s: s.replace('spectrum="resources/spectra/load1.csv"',
+                                                       'spectrum="resources/spectra/none.csv"'), (),
+                                   "is not an entry of the archive"),
+    "NTF table from outside": (lambda s: s.replace('receiver="b"', 'receiver="b" ntf="/etc/passwd"'), (),
+                               "is not a path inside the archive"),
+    "placement x = nan": (lambda s: s.replace('component="a" x="0.0"', 'component="a" x="nan"'), (),
+                          "component 'a' placement.position: expected three finite numbers"),
+    "placement x = inf": (lambda s: s.replace('component="a" x="0.0"', 'component="a" x="inf"'), (),
+                          "component 'a' placement.position: expected three finite numbers"),
+    "placement angle_x = 999": (lambda s: s.replace('angle_x="0.0"', 'angle_x="999"'), (),
+                                "component 'a' placement: angles_deg must be three finite angles"),
+    "placement of no component": (lambda s: s.replace('component="a" x=', 'component="zz" x='), (),
+                                  "a placement of 'zz', which is not a component"),
+    "Real parameter 'abc'": (lambda s: s.replace('<ssv:Boolean value="true" />', '<ssv:Real value="abc" />', 1), (),
+                             "component 'a': parameter 'time_is_frequency': Real value 'abc' is not a number"),
+    "Real parameter nan": (lambda s: s.replace('<ssv:Parameter name="loss_scale"><ssv:Real value="2.0" />',
+                                               '<ssv:Parameter name="loss_scale"><ssv:Real value="nan" />'), (),
+                           "Real value 'nan' is not finite"),
+    "Boolean parameter 'yes'": (lambda s: s.replace('<ssv:Boolean value="true" />', '<ssv:Boolean value="yes" />', 1),
+                                (), "Boolean value 'yes' is not true or false"),
+    "load scale nan": (lambda s: s.replace('scale="1.0"', 'scale="nan"'), (),
+                       "load 'l': its scale and spectrum must be finite"),
+    "a symbolic link inside": (None, (_symlink_entry(),), "is a symbolic link"),
+    "an entry outside by ..": (None, (("../../evil.txt", b"x"),), "is not a path inside the archive"),
+    "an absolute entry": (None, (("/tmp/evil.txt", b"x"),), "is not a path inside the archive"),
+    "a decompression bomb": (None, (("resources/bomb.bin", bytes(BOMB)),), "refused as a decompression bomb"),
+    "no SSD": ("drop", (), "no SystemStructure.ssd"),
+    "not a zip": ("garbage", (), "not a readable"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_a_hostile_ssp_archive_is_refused_by_name(archive, tmp_path, case, monkeypatch):
+    """Each hostile archive: one InputError naming the archive and what is wrong, before anything of it is
+    extracted; nothing outside it read (the message never quotes /etc/passwd)."""
+    import glob
+    import tempfile
+
+    from orchestrator.system import load_system
+
+    ssd, extra, want = CASES[case]
+    bad = tmp_path / "bad.ssp"
+    outside = tmp_path / "outside.fmu"
+    outside.write_bytes(open(archive, "rb").read())  # an FMU-sized file outside the archive
+    if ssd == "garbage":
+        bad.write_bytes(b"PK\x03\x04 not really a zip")
+    elif ssd == "drop":
+        with zipfile.ZipFile(archive) as z, zipfile.ZipFile(bad, "w") as out:
+            for info in z.infolist():
+                if info.filename != "SystemStructure.ssd":
+                    out.writestr(info, z.read(info))
+    else:
+        fn = None if ssd is None else (lambda s: ssd(s).replace("{fmu}", str(outside)))
+        _rewrite(archive, bad, fn, extra)
+    monkeypatch.setenv("TMPDIR", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    tempfile.tempdir = None
+    try:
+        with pytest.raises(InputError) as exc:
+            load_system(str(bad))
+    finally:
+        tempfile.tempdir = None
+    assert want in str(exc.value) and str(bad) in str(exc.value), str(exc.value)
+    assert "root:" not in str(exc.value)
+    if case not in ("placement x = nan", "placement x = inf", "placement angle_x = 999", "placement of no component",
+                    "load scale nan"):
+        assert not glob.glob(str(tmp_path / "tmp" / "uci_ssp_*")), "extracted before refusing"
+
+
+def test_archive_limits_are_stated_and_raisable(archive, tmp_path, monkeypatch):
+    """UCI_MAX_EXTRACT_MB bounds the uncompressed size (refused naming the size and the variable); a
+    value that is not a size is refused too."""
+    from fmus.archive import safe_extract
+
+    monkeypatch.setenv("UCI_MAX_EXTRACT_MB", "0.01")
+    with pytest.raises(InputError, match=r"MiB uncompressed, more than the 0 MiB allowed \(raise UCI_MAX_EXTRACT_MB"):
+        safe_extract(archive, tmp_path / "x")
+    assert not (tmp_path / "x").exists() or not any((tmp_path / "x").iterdir())
+    monkeypatch.setenv("UCI_MAX_EXTRACT_MB", "lots")
+    with pytest.raises(InputError, match="UCI_MAX_EXTRACT_MB = 'lots'"):
+        safe_extract(archive, tmp_path / "y")
+    monkeypatch.setenv("UCI_MAX_EXTRACT_MB", "100")
+    assert "SystemStructure.ssd" in safe_extract(archive, tmp_path / "z")
+
+
+def test_the_command_line_refuses_a_hostile_archive_cleanly(archive, tmp_path):
+    """Through `uci run`: exit 2, the message, no traceback, no output folder content."""
+    bad = _rewrite(archive, tmp_path / "bad.ssp",
+                   lambda s: s.replace('spectrum="resources/spectra/load1.csv"', 'spectrum="../../../../../../etc/passwd"'))
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(bad), "--out", str(out),
+                           "--no-progress"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2, proc.stderr
+    assert "is not a path inside the archive" in proc.stderr and "Traceback" not in proc.stderr
+    assert "root:" not in proc.stderr + proc.stdout
+    assert not out.exists() or not [p for p in out.iterdir() if not p.name.startswith(".")]
+
+
+def test_checkpoints_never_follow_a_link_out_of_the_output_folder(tmp_path):
+    """A pre-existing ``--out/.sweep`` (or key folder) that is a symbolic link — to anywhere — is refused
+    before a chunk is written; a real folder is used."""
+    from orchestrator.sweep import _checkpoint_folder
+
+    out, elsewhere = tmp_path / "out", tmp_path / "elsewhere"
+    out.mkdir()
+    elsewhere.mkdir()
+    (out / ".sweep").symlink_to(elsewhere)
+    with pytest.raises(InputError, match="is a link or a file"):
+        _checkpoint_folder(str(out), "k")
+    assert not any(elsewhere.iterdir())
+    (out / ".sweep").unlink()
+    (out / ".sweep").mkdir()
+    (out / ".sweep" / "k").symlink_to(elsewhere)
+    with pytest.raises(InputError, match="is a link or a file"):
+        _checkpoint_folder(str(out), "k")
+    (out / ".sweep" / "k").unlink()
+    assert _checkpoint_folder(str(out), "k") == os.path.join(str(out), ".sweep", "k")
