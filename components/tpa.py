@@ -209,9 +209,11 @@ def identify_blocked_forces(Y, u, method: str = "tikhonov", reg: float = 1e-3) -
     at m indicator DOFs and the assembled FRFs ``Y`` (n_f, m, n) from unit forces at the n interface DOFs
     to the indicators (m ≥ n: over-determined; the indicators on the passive side of the interface).
 
-    The system is solved in scaled form, rows and columns of Y to unit norm: the columns so newtons and
-    newton-metres weigh alike (this does not change the solution), the rows so every indicator counts alike
-    whatever its unit (metres, radians) — a row-weighted least squares, not the plain Y⁺u, when m > n;
+    The system is solved in equilibrated form, Ys = diag(R) Y diag(C) with unit row norms and equal column
+    norms (:func:`equilibrate`): the columns so newtons and newton-metres weigh alike, the rows so every
+    indicator counts alike whatever its unit (metres, radians) — a row-weighted least squares, not the plain
+    Y⁺u, when m > n. The scaling is unique, so the condition number, the rank and every regularised force do
+    not depend on the units of the responses or the forces (a change of units D₁ Y D₂ gives the same Ys);
     ``method``: ``"none"`` (no regularisation; a rank-deficient set is refused with its rank and condition
     number), ``"tsvd"`` (singular values below ``reg`` σ_max
     dropped) or ``"tikhonov"`` (filter σ/(σ² + λ²), λ = ``reg`` σ_max, or ``reg = "gcv"``: λ per line by
@@ -235,11 +237,11 @@ def identify_blocked_forces(Y, u, method: str = "tikhonov", reg: float = 1e-3) -
             raise InputError("blocked forces: reg = 'gcv' chooses Tikhonov's λ; use it with method tikhonov")
     elif not (np.isfinite(reg) and reg >= 0) or (method != "none" and reg == 0):
         raise InputError(f"blocked forces: regularisation {reg!r} must be > 0 for {method}")
-    r = np.linalg.norm(Y, axis=2)  # (n_f, m)
-    c = np.linalg.norm(Y, axis=1)  # (n_f, n)
-    if np.any(r == 0) or np.any(c == 0):
+    if np.any(np.linalg.norm(Y, axis=2) == 0) or np.any(np.linalg.norm(Y, axis=1) == 0):
         raise InputError("blocked forces: an indicator sees none of the interface forces, or a force reaches no "
                          "indicator (a zero row or column of the FRF matrix)")
+    R, C = equilibrate(Y)
+    r, c = 1.0 / R, 1.0 / C  # Ys = diag(R) Y diag(C): Y F = u  ⇔  Ys (F / C) = R u
     Ys = Y / r[:, :, None] / c[:, None, :]
     Uu, s, Vh = np.linalg.svd(Ys, full_matrices=False)
     rank = np.sum(s >= RANK_TOL * s[:, :1], axis=1)
@@ -266,6 +268,24 @@ def identify_blocked_forces(Y, u, method: str = "tikhonov", reg: float = 1e-3) -
     Fs = np.einsum("fkn,fk,fmk,fml->fnl", np.conj(Vh), filt, np.conj(Uu), us)  # V diag(filt) Uᴴ u
     F = Fs / c[:, :, None]
     return Identification(F, cond, rank, kept, method, reg if reg == "gcv" else float(reg))
+
+
+def equilibrate(Y, tol: float = 1e-12, max_iter: int = 500):
+    """Row and column scalings R (n_f, m), C (n_f, n) > 0 per line such that Ys = diag(R) Y diag(C) has
+    every row of unit 2-norm and every column of 2-norm √(m/n): Sinkhorn–Knopp iteration on |Y|² (Sinkhorn
+    and Knopp 1967), whose scaled matrix is unique for an FRF matrix without zero rows or columns — hence
+    the same for Y and for D₁ Y D₂ (any change of units). Iterated to ``tol`` in the row and column sums
+    (linear convergence; a few tens of sweeps for a dense FRF matrix)."""
+    A = np.abs(np.asarray(Y)) ** 2  # (n_f, m, n)
+    n_f, m, n = A.shape
+    r, c = np.ones((n_f, m)), np.ones((n_f, n))
+    for _ in range(max_iter):
+        r = 1.0 / np.einsum("fmn,fn->fm", A, c)
+        c = (m / n) / np.einsum("fmn,fm->fn", A, r)
+        rows = r * np.einsum("fmn,fn->fm", A, c)  # after the column step; columns are exact now
+        if np.max(np.abs(rows - 1.0)) <= tol:
+            break
+    return np.sqrt(r), np.sqrt(c)
 
 
 def gcv_lambda(U, s, b, grid=np.logspace(-6, 0, 61)) -> np.ndarray:

@@ -316,3 +316,35 @@ def test_damaged_ntf_tables_are_named(tmp_path):
     with pytest.raises(InputError, match="non-finite responses at line 1 of 2, indicator row 2"):
         identify_blocked_forces(Y, u)
 
+
+
+def test_the_inversion_does_not_depend_on_units():
+    """Equilibration makes the identification unit-invariant: a diagonal FRF set spanning 1e-8 … 1e-5 m/N
+    has condition 1 and Tikhonov damps every DOF alike (not the best-observed most); for a random dense
+    over-determined set, any change of the responses' and forces' units D₁ Y D₂ gives the same condition
+    numbers and the same forces (scaled back) for every method; the scaled matrix has unit row norms and
+    column norms √(m/n)."""
+    from components.tpa import equilibrate, identify_blocked_forces
+
+    y = np.geomspace(1e-8, 1e-5, 6)
+    Y = np.diag(y)[None].astype(complex)
+    F0 = np.arange(1.0, 7.0)[None, :, None]
+    u = Y @ F0
+    ident = identify_blocked_forces(Y, u, "tikhonov", 0.1)
+    assert abs(ident.condition[0] - 1.0) < 1e-9
+    np.testing.assert_allclose(ident.F, F0 / (1 + 0.1**2), rtol=1e-9)  # every DOF shrunk by the same filter
+    rng = np.random.default_rng(3)
+    Y = rng.normal(size=(3, 9, 4)) + 1j * rng.normal(size=(3, 9, 4))
+    u = Y @ (rng.normal(size=(3, 4, 2)) + 1j * rng.normal(size=(3, 4, 2))) + 0.05 * rng.normal(size=(3, 9, 2))
+    R, C = equilibrate(Y)
+    Ys = R[:, :, None] * Y * C[:, None, :]
+    np.testing.assert_allclose(np.linalg.norm(Ys, axis=2), 1.0, rtol=1e-10)
+    np.testing.assert_allclose(np.linalg.norm(Ys, axis=1), np.sqrt(9 / 4), rtol=1e-10)
+    d1 = np.geomspace(1e-4, 1e3, 9) * rng.uniform(0.5, 2, 9)  # e.g. m → mm on some rows, rad → mrad …
+    d2 = np.geomspace(1e2, 1e-3, 4)  # N → kN, N·m → N·mm …
+    Y2, u2 = d1[None, :, None] * Y * d2[None, None, :], d1[None, :, None] * u
+    for method, reg in (("none", 0.0), ("tsvd", 0.3), ("tikhonov", 0.1), ("tikhonov", "gcv")):
+        a = identify_blocked_forces(Y, u, method, reg)
+        b = identify_blocked_forces(Y2, u2, method, reg)
+        np.testing.assert_allclose(b.condition, a.condition, rtol=1e-8)
+        np.testing.assert_allclose(b.F * d2[None, :, None], a.F, rtol=1e-8, atol=1e-12 * np.abs(a.F).max())
