@@ -70,8 +70,11 @@ class Interface:
     coords: np.ndarray | None = None
 
     def __post_init__(self):
-        self.ref_point = np.asarray(self.ref_point, float).reshape(3)
-        self.axes = np.asarray(self.axes, float).reshape(3, 3)
+        from .values import axes_matrix, numbers
+
+        where = f"interface {self.name!r}"
+        self.ref_point = numbers(self.ref_point, 3, f"{where}: ref_point")
+        self.axes = axes_matrix(self.axes, f"{where}: axes")  # orthonormal, right-handed: a rotation
 
     @property
     def slice(self) -> slice:

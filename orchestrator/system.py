@@ -20,7 +20,6 @@ file and the item.
 """
 from __future__ import annotations
 
-import math
 import os
 import re
 import tomllib
@@ -30,6 +29,7 @@ from importlib import resources
 import numpy as np
 
 from components.coupling import Placement, check_angles
+from components.values import number, numbers
 from components.errors import InputError
 from components.parts import BUILTIN
 
@@ -143,13 +143,11 @@ def _check_pin(expected, path, where) -> None:
 
 
 def _vec3(value, where) -> np.ndarray:
+    """Three finite numbers (not true/false, not text): :func:`components.values.numbers`."""
     try:
-        v = np.asarray(value, float)
-    except (TypeError, ValueError):
-        raise InputError(f"{where}: expected three numbers, got {value!r}") from None
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise InputError(f"{where}: expected three finite numbers, got {value!r}")
-    return v
+        return numbers(value, 3, where)
+    except InputError:
+        raise InputError(f"{where}: expected three numbers (finite; not text, not true/false), got {value!r}") from None
 
 
 def shipped_systems() -> list[str]:
@@ -190,10 +188,10 @@ def load_system(system: str) -> SystemSpec:
     if not isinstance(fr, dict) or set(fr) - {"start", "stop", "step"}:
         extra = sorted(set(fr) - {"start", "stop", "step"}) if isinstance(fr, dict) else fr
         raise InputError(f"{where}: [frequencies]: unknown key(s) {extra} (known: start, stop, step [Hz])")
-    try:
-        f0, f1, df = (float(fr[k]) for k in ("start", "stop", "step"))
-    except (KeyError, TypeError, ValueError):
-        raise InputError(f"{where}: [frequencies] needs numbers start, stop, step (Hz)") from None
+    missing = [k for k in ("start", "stop", "step") if k not in fr]
+    if missing:
+        raise InputError(f"{where}: [frequencies] needs numbers start, stop, step (Hz); missing {missing}")
+    f0, f1, df = (number(fr[k], f"{where}: [frequencies] {k}") for k in ("start", "stop", "step"))
     from .io import frequency_grid
 
     freqs = frequency_grid(f0, f1, df, f"{where}: [frequencies]")
@@ -300,9 +298,10 @@ def load_system(system: str) -> SystemSpec:
             raise InputError(f"{where}: load {ld['name']!r}: unknown key(s) {sorted(extra)}")
         if ld["component"] not in comps:
             raise InputError(f"{where}: load {ld['name']!r}: unknown component {ld['component']!r}")
-        scale = ld.get("scale", 1.0)
-        if not isinstance(scale, (int, float)) or not math.isfinite(scale):
-            raise InputError(f"{where}: load {ld['name']!r}: scale must be a number")
+        scale = number(ld.get("scale", 1.0), f"{where}: load {ld['name']!r}: scale")
+        if scale == 0:
+            raise InputError(f"{where}: load {ld['name']!r}: scale = 0 makes the load vanish (no response, no "
+                             "power to share): remove the load or give it a scale")
         if "brake" in ld:
             from components.brake import source_amplitude_scale
 

@@ -70,9 +70,9 @@ CASES = {
     "NTF table from outside": (lambda s: s.replace('receiver="b"', 'receiver="b" ntf="/etc/passwd"'), (),
                                "is not a path inside the archive"),
     "placement x = nan": (lambda s: s.replace('component="a" x="0.0"', 'component="a" x="nan"'), (),
-                          "component 'a' placement.position: expected three finite numbers"),
+                          "component 'a' placement.position: expected three numbers"),
     "placement x = inf": (lambda s: s.replace('component="a" x="0.0"', 'component="a" x="inf"'), (),
-                          "component 'a' placement.position: expected three finite numbers"),
+                          "component 'a' placement.position: expected three numbers"),
     "placement angle_x = 999": (lambda s: s.replace('angle_x="0.0"', 'angle_x="999"'), (),
                                 "component 'a' placement: angles_deg must be three finite angles"),
     "placement of no component": (lambda s: s.replace('component="a" x=', 'component="zz" x='), (),
@@ -181,3 +181,68 @@ def test_checkpoints_never_follow_a_link_out_of_the_output_folder(tmp_path):
         _checkpoint_folder(str(out), "k")
     (out / ".sweep" / "k").unlink()
     assert _checkpoint_folder(str(out), "k") == os.path.join(str(out), ".sweep", "k")
+
+
+SYSTEM = """
+name = "s"
+receiver = "b"
+connections = [["a.eye1", "b.outer"]]
+[frequencies]
+start = 1.0
+stop = 100.0
+step = 1.0
+[components.a]
+model = "link_arm"
+[components.b]
+model = "bushing"
+placement = { position = [0.0, 0.0, 0.0], angles_deg = [0.0, 90.0, 0.0] }
+[[loads]]
+name = "x"
+component = "a"
+case = "x"
+scale = 1.0
+"""
+
+SYSTEM_CASES = {  # (the edit, what the one message must say)
+    "angles_deg of booleans": (("angles_deg = [0.0, 90.0, 0.0]", "angles_deg = [true, false, true]"),
+                               "placement.angles_deg: expected three numbers"),
+    "position as text": (("position = [0.0, 0.0, 0.0]", 'position = ["0", "0", "0"]'),
+                         "placement.position: expected three numbers"),
+    "a boolean load scale": (("scale = 1.0", "scale = true"), "load 'x': scale = True: expected a number (not true/false)"),
+    "a load scale of 0": (("scale = 1.0", "scale = 0.0"), "scale = 0 makes the load vanish"),
+    "a load scale as text": (("scale = 1.0", 'scale = "2"'), "load 'x': scale = '2': expected a number (not text)"),
+    "stop as text": (("stop = 100.0", 'stop = "100"'), "[frequencies] stop = '100': expected a number (not text)"),
+    "start as a boolean": (("start = 1.0", "start = true"), "[frequencies] start = True: expected a number"),
+    "a step of nan": (("step = 1.0", "step = nan"), "[frequencies] step = nan: expected a finite number"),
+    "no stop": (("stop = 100.0\n", ""), "missing ['stop']"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(SYSTEM_CASES))
+def test_a_mistyped_system_file_value_is_refused_by_name(tmp_path, case):
+    """Values TOML can carry but a system cannot mean — a bool or text where a number belongs, a scale of
+    zero, a NaN — refused with one message naming the file and key (regression: accepted silently, or
+    accepted on one key and refused on its neighbour)."""
+    from orchestrator.system import load_system
+
+    (old, new), want = SYSTEM_CASES[case]
+    assert old in SYSTEM
+    (tmp_path / "s.toml").write_text(SYSTEM.replace(old, new, 1))
+    with pytest.raises(InputError) as exc:
+        load_system(str(tmp_path / "s.toml"))
+    assert want in str(exc.value) and "s.toml" in str(exc.value), str(exc.value)
+
+
+def test_degenerate_interface_axes_are_refused_naming_the_interface():
+    """Axes [[1,0,0],[1,0,0],[0,0,1]] (two equal), a reflection, a NaN reference point: refused where an
+    interface is made (every route: component files, tables, FMUs, partner matrices)."""
+    from components.contract import uci_interfaces
+
+    for axes, want in (([[1, 0, 0], [1, 0, 0], [0, 0, 1]], "three orthonormal axes"),
+                       ([[1, 0, 0], [0, 1, 0], [0, 0, -1]], "right-handed"),
+                       ([[1, 0, 0], [0, True, 0], [0, 0, 1]], "not true/false")):
+        with pytest.raises(InputError, match=want) as exc:
+            uci_interfaces([{"name": "eye", "ref_point": [0, 0, 0], "axes": axes}])
+        assert "interface 'eye'" in str(exc.value)
+    with pytest.raises(InputError, match="interface 'eye': ref_point"):
+        uci_interfaces([{"name": "eye", "ref_point": [0, float("nan"), 0]}])
