@@ -21,6 +21,7 @@ import numpy as np
 from components import checks as model_checks
 from components.contract import Interface, check_load_case
 from components.errors import InputError, UCIWarning
+from components.values import integer, number
 
 from . import variables as V
 from .archive import safe_extract
@@ -223,11 +224,15 @@ class FMUComponent:
         component refuses is an error naming the FMU and the parameter. The FMU takes them one at a time and
         checks each state, so a value refused only in combination with another's old value (G0 above the
         old G∞) is tried again after the others."""
-        for name in values:
+        for name, value in values.items():
             v = self.vars.get(name)
             if v is None or v.causality != "parameter" or v.variability != "tunable":
                 tun = sorted(self.tunable_parameters())
                 raise InputError(f"FMU {self.path}: {name!r} is not a tunable parameter (tunable: {tun})")
+            if v.type == "Real":
+                number(value, f"FMU {self.path}: parameter {name}")
+            elif v.type == "Integer":
+                integer(value, f"FMU {self.path}: parameter {name}")
         pending = list(values.items())
         while pending:
             refused = [(name, value, why) for name, value in pending

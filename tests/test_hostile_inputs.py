@@ -246,3 +246,24 @@ def test_degenerate_interface_axes_are_refused_naming_the_interface():
         assert "interface 'eye'" in str(exc.value)
     with pytest.raises(InputError, match="interface 'eye': ref_point"):
         uci_interfaces([{"name": "eye", "ref_point": [0, float("nan"), 0]}])
+
+
+@pytest.mark.parametrize("value", ["big", True, None, [1.0], float("nan")])
+@pytest.mark.parametrize("which", ["reduced", "bushing"])
+def test_a_tunable_parameter_of_the_wrong_type_is_refused_by_name(which, value):
+    """``parameters = { loss_scale = "big" }`` (or true, a list, NaN) on a component file, a built-in part
+    or a bushing: one InputError naming the component and the parameter (regression: a traceback), and the
+    component unchanged."""
+    import numpy as np
+
+    from test_fmi_conformance import _component
+
+    comp = _component(which)
+    before = comp.tunable_parameters()
+    D0 = comp.dynamic_stiffness([50.0])[0]
+    for name in ("loss_scale",) + (("rubber.G0",) if which == "bushing" else ()):
+        with pytest.raises(InputError) as exc:
+            comp.set_parameters({name: value})
+        assert f"parameter {name}" in str(exc.value) and repr(comp.name) in str(exc.value), str(exc.value)
+    assert comp.tunable_parameters() == before
+    assert np.array_equal(comp.dynamic_stiffness([50.0])[0], D0)

@@ -43,6 +43,7 @@ import numpy as np
 from .. import evaluation
 from ..contract import check_load_case, uci_interfaces
 from ..errors import InputError, ModelError
+from ..values import number
 from ..fe.rubber import Rubber, from_parameters, split_coefficients
 from ..fe.solvers import SymmetricPencil, factorize
 
@@ -163,6 +164,8 @@ class ReducedBushing:
         params = self.material.parameters()
         scale = self.loss_scale
         for k, v in values.items():
+            if k == "loss_scale" or (k.startswith("rubber.") and k[7:] in self.material.values()):
+                v = number(v, f"bushing {self.name!r}: parameter {k}")
             if k == "loss_scale":
                 scale = v
             elif k.startswith("rubber.") and k[7:] in self.material.values():

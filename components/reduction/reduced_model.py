@@ -25,6 +25,7 @@ import numpy as np
 from .. import evaluation
 from ..contract import Interface, check_load_case
 from ..errors import InputError, ModelError
+from ..values import number
 
 UNLIMITED_HZ = 1e5  # the validity declared for an exact condensation (no inner modes dropped)
 MEMO_BYTES = 512 * 2**20  # per component: memoised D(ω) of recent frequency grids …
@@ -129,8 +130,8 @@ class ReducedModel:
         for k, v in values.items():
             if k != "loss_scale":
                 raise InputError(f"component {self.name!r}: unknown parameter {k!r} (tunable: loss_scale)")
-            v = float(v)
-            if not (np.isfinite(v) and v >= 0):
+            v = number(v, f"component {self.name!r}: parameter loss_scale")
+            if not v >= 0:
                 raise InputError(f"component {self.name!r}: loss_scale={v} must be ≥ 0 (a negative one is active)")
             base = self.__dict__.setdefault("_base_Se", (self.Se_bb.copy(), self.Se_bi.copy(), self.Se_ii.copy()))
             if v != self.__dict__.get("_loss_scale", 1.0):
