@@ -87,6 +87,22 @@ def uci_interfaces(metadata) -> list[Interface]:
             for k, m in enumerate(metadata)]
 
 
+def check_interface_metadata(metadata, where: str) -> list[dict]:
+    """Interface metadata from a file — a list of ``{"name", "ref_point", "axes" (optional)}`` objects with
+    unique names — or an InputError naming ``where`` and what is wrong (the values are checked again when
+    the interfaces are made)."""
+    if not isinstance(metadata, list) or not metadata:
+        raise InputError(f"{where} = {metadata!r}: expected a list of interfaces [{{name, ref_point, axes}}, …]")
+    for k, m in enumerate(metadata):
+        if not isinstance(m, dict) or not isinstance(m.get("name"), str) or "ref_point" not in m \
+                or set(m) - {"name", "ref_point", "axes"}:
+            raise InputError(f"{where}: interface {k + 1} = {m!r}: expected {{name (text), ref_point, axes (optional)}}")
+    names = [m["name"] for m in metadata]
+    if len(set(names)) != len(names):
+        raise InputError(f"{where}: interface names {names} repeat")
+    return metadata
+
+
 def interface_metadata(interfaces) -> list[dict]:
     """The inverse of :func:`uci_interfaces`: plain (JSON-able) name, reference point and axes."""
     return [{"name": i.name, "ref_point": i.ref_point.tolist(), "axes": i.axes.tolist()} for i in interfaces]

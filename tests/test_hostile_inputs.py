@@ -267,3 +267,67 @@ def test_a_tunable_parameter_of_the_wrong_type_is_refused_by_name(which, value):
         assert f"parameter {name}" in str(exc.value) and repr(comp.name) in str(exc.value), str(exc.value)
     assert comp.tunable_parameters() == before
     assert np.array_equal(comp.dynamic_stiffness([50.0])[0], D0)
+
+
+def _component_file_cases(d):
+    """Damaged component files and D(f) tables: {case: (file, what the message must say)}."""
+    import json
+    import shutil
+
+    import h5py
+    import numpy as np
+
+    from components.formats import save_component
+    from components.formats.tables import write_hdf5
+    from test_fmi_conformance import _part
+
+    good = d / "good.npz"
+    save_component(_part(), good)
+    z = dict(np.load(good, allow_pickle=False))
+    meta = json.loads(str(z["meta"]))
+    out = {}
+
+    def npz(name, **arrays):
+        np.savez(d / name, **arrays)
+        return d / name
+
+    out["an empty .npz"] = (npz("empty.npz"), "not a component file (no 'meta' entry; it has nothing)")
+    for key, value, want in (("valid_hz", "high", "valid_hz = 'high': expected a number (not text)"),
+                             ("valid_hz", -5, "valid_hz = -5: must be > 0"),
+                             ("interfaces", "[1, 2]", "meta 'interfaces' = '[1, 2]': expected a list of interfaces")):
+        out[f"meta {key} = {value!r}"] = (npz(f"{key}{value}.npz", **dict(z, meta=json.dumps(dict(meta, **{key: value})))),
+                                         want)
+    out["meta not JSON"] = (npz("badmeta.npz", **dict(z, meta="{not json")), "cannot read component file")
+    (d / "random.npz").write_bytes(os.urandom(4096))
+    out["random bytes as .npz"] = (d / "random.npz", "cannot read component file")
+    h = d / "t.h5"
+    write_hdf5(_part(), np.linspace(10, 500, 7), h, "one")
+    for name, edit, want in (
+            ("T of the wrong shape", lambda f: (f.__delitem__("T"), f.create_dataset("T", data=np.zeros((3, 2)))),
+             "dataset 'T' has shape (3, 2); expected (lines, DOFs) = (7, 6)"),
+            ("D as strings", lambda f: (f.__delitem__("D"), f.create_dataset("D", data=np.array([b"a"] * 7))),
+             "dataset 'D' holds |S1 data, not numbers"),
+            ("interfaces '[1, 2]'", lambda f: f.attrs.__setitem__("interfaces", "[1, 2]"),
+             "attribute 'interfaces': interface 1 = 1: expected {name (text), ref_point, axes (optional)}"),
+            ("interfaces not JSON", lambda f: f.attrs.__setitem__("interfaces", "{"), "not a D(ω) table"),
+            ("no D", lambda f: f.__delitem__("D"), "not a D(ω) table")):
+        p = d / (name.replace(" ", "_").replace("'", "") + ".h5")
+        shutil.copy(h, p)
+        with h5py.File(p, "a") as f:
+            edit(f)
+        out[f"HDF5 table: {name}"] = (p, want)
+    (d / "random.h5").write_bytes(os.urandom(4096))
+    out["random bytes as .h5"] = (d / "random.h5", "not a D(ω) table")
+    return out
+
+
+def test_a_damaged_component_file_is_refused_by_name(tmp_path):
+    """Every damaged component file or table: one InputError naming the file and the entry (regression: a
+    traceback for an empty .npz meta, T of the wrong shape, D as strings, interfaces '[1, 2]'; valid_hz
+    'high' or -5 accepted and run as 'valid over 0–-6.7 Hz')."""
+    from components.formats import read_component
+
+    for case, (path, want) in _component_file_cases(tmp_path).items():
+        with pytest.raises(InputError) as exc:
+            read_component(str(path), "c")
+        assert want in str(exc.value) and str(path) in str(exc.value), (case, str(exc.value))

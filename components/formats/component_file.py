@@ -19,7 +19,7 @@ import os
 
 import numpy as np
 
-from ..contract import interface_metadata, uci_interfaces
+from ..contract import check_interface_metadata, interface_metadata, uci_interfaces
 from ..errors import InputError
 from ..parts import bushing, bushing_reduced
 from ..reduction.reduced_model import ARRAYS, ReducedModel
@@ -88,15 +88,18 @@ def load_component(path):
     if meta.get("format") != FORMAT:
         raise InputError(f"{path}: not a {FORMAT} file (format {meta.get('format')!r})")
     try:
-        interfaces = uci_interfaces(meta["interfaces"])
+        interfaces = uci_interfaces(check_interface_metadata(meta.get("interfaces"), f"{path}: meta 'interfaces'"))
         name, method = str(meta["name"]), str(meta["method"])
     except (KeyError, IndexError, TypeError, ValueError) as exc:
         raise InputError(f"{path}: a damaged {FORMAT} file: meta {type(exc).__name__}: {exc}") from None
     _check_blocks(path, arrays, 6 * len(interfaces))
     loads = {k[3:]: v for k, v in arrays.items() if k.startswith("G__")}
     outputs = {k[3:]: v for k, v in arrays.items() if k.startswith("O__")}
-    return ReducedModel(name, method, interfaces, *(arrays[k].astype(float) for k in ARRAYS), loads,
-                        valid_hz=meta.get("valid_hz"), outputs=outputs)
+    try:
+        return ReducedModel(name, method, interfaces, *(arrays[k].astype(float) for k in ARRAYS), loads,
+                            valid_hz=meta.get("valid_hz"), outputs=outputs)
+    except InputError as exc:
+        raise InputError(f"{path}: meta: {exc}") from None
 
 
 def _check_blocks(path, arrays, nb: int) -> None:

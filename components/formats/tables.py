@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import evaluation
-from ..contract import check_load_case, complex_names, interface_metadata, uci_interfaces
+from ..contract import check_interface_metadata, check_load_case, complex_names, interface_metadata, uci_interfaces
 from ..errors import InputError
 from .atomic import atomic_path
 from .uff import read_records
@@ -182,9 +182,16 @@ def read_hdf5(path) -> TabulatedComponent:
             load = h5.attrs.get("load_case")
             name = str(h5.attrs.get("name", os.path.basename(path)))
             interfaces = json.loads(h5.attrs["interfaces"])
-    except (OSError, KeyError, ValueError) as exc:
+    except (OSError, KeyError, ValueError, TypeError) as exc:
         raise InputError(f"{path}: not a D(ω) table (needs frequency_hz, D and an 'interfaces' attribute): "
                          f"{exc}") from None
+    for key, a in (("frequency_hz", f), ("D", D), ("T", T)):
+        if a is not None and (not isinstance(a, np.ndarray) or a.dtype.kind not in "iufc"):
+            raise InputError(f"{path}: dataset {key!r} holds {getattr(a, 'dtype', type(a).__name__)} data, not numbers")
+    interfaces = check_interface_metadata(interfaces, f"{path}: attribute 'interfaces'")
+    if T is not None and T.shape != (len(f), D.shape[-1] if D.ndim == 3 else -1):
+        raise InputError(f"{path}: dataset 'T' has shape {T.shape}; expected (lines, DOFs) = "
+                         f"({len(f)}, {D.shape[-1] if D.ndim == 3 else '?'})")
     return TabulatedComponent(name, interfaces, f, D, T, source=path, load_name=None if load is None else str(load))
 
 

@@ -168,7 +168,7 @@ def make(parameters: dict, name: str = "car"):
         if ms is not None and not (isinstance(ms, (list, tuple)) and len(ms) == 3):
             raise InputError(f"parameter mesh_size = {ms!r} must be three element sizes [m] (x, y, z)")
         h = d.mesh_size if ms is None else tuple(number(v, "mesh_size") for v in ms)
-        limit = d.freq_limit if p["freq_limit"] is None else float(p["freq_limit"])
+        limit = d.freq_limit if p["freq_limit"] is None else number(p["freq_limit"], "freq_limit")  # > 0
         # with a cabin: the air in cavity modes to 1.5 × the structure's mode limit (2.25 × its validity):
         # ≤ 0.1 % truncation in p at a third of the modes' limit, ~1.5 % at the validity limit (docs/acoustics.md)
         if d.cabin:  # (refused before any FE work if there would be too many)
