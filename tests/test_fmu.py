@@ -336,7 +336,7 @@ def test_bad_fmus_are_refused(tmp_path, fmus, kind):
     evil = _rewrite(fmus[kind], tmp_path / "evil.fmu")
     with zipfile.ZipFile(evil, "a") as z:
         z.writestr("../escape.txt", "x")
-    with pytest.raises(InputError, match="escapes"):
+    with pytest.raises(InputError, match="escapes|is not a path inside the archive"):
         FMUComponent(evil)
     junk = tmp_path / "junk.fmu"
     junk.write_bytes(b"not a zip")

@@ -293,7 +293,7 @@ def _component_file_cases(d):
 
     out["an empty .npz"] = (npz("empty.npz"), "not a component file (no 'meta' entry; it has nothing)")
     for key, value, want in (("valid_hz", "high", "valid_hz = 'high': expected a number (not text)"),
-                             ("valid_hz", -5, "valid_hz = -5: must be > 0"),
+                             ("valid_hz", -5, "valid_hz = -5: must be ≥ 0"),
                              ("interfaces", "[1, 2]", "meta 'interfaces' = '[1, 2]': expected a list of interfaces")):
         out[f"meta {key} = {value!r}"] = (npz(f"{key}{value}.npz", **dict(z, meta=json.dumps(dict(meta, **{key: value})))),
                                          want)

@@ -72,8 +72,8 @@ class ReducedModel:
 
     def __post_init__(self):
         self.diagonal = self.Se_ii.ndim == 1
-        if self.valid_hz is not None:  # declared: a frequency > 0 (a file's meta, a partner's statement)
-            self.valid_hz = number(self.valid_hz, f"component {self.name!r}: valid_hz", positive=True, finite=False)
+        if self.valid_hz is not None:  # declared: a frequency ≥ 0 (a file's meta, a partner's statement)
+            self.valid_hz = number(self.valid_hz, f"component {self.name!r}: valid_hz", minimum=0.0, finite=False)
         if self.valid_hz is None:
             top = float(np.sqrt(max(self.omega2.max(initial=0.0), 0.0)) / (2 * np.pi))
             self.valid_hz = min(top / 1.5, UNLIMITED_HZ) if top > 0 else UNLIMITED_HZ
