@@ -123,7 +123,10 @@ def build_record(fmu_path) -> dict | None:
         info = z.getinfo("modelDescription.xml")
         if info.file_size > 64 * 2**20:
             raise ValueError("modelDescription.xml is larger than 64 MiB")
-        root = ET.fromstring(z.read(info))
+        try:
+            root = ET.fromstring(z.read(info))
+        except LookupError as exc:  # an XML declaration naming an unknown encoding
+            raise ValueError(f"modelDescription.xml: {exc}") from None
     for tool in root.iterfind("VendorAnnotations/Tool"):
         if tool.get("name") == TOOL:
             el = tool.find("Build")

@@ -283,8 +283,8 @@ def read_system(ssp_path) -> dict:
             if "SystemStructure.ssd" not in names:
                 raise InputError(f"{path}: not an SSP archive (no SystemStructure.ssd)")
             root = ET.fromstring(z.read("SystemStructure.ssd"))
-    except (OSError, zipfile.BadZipFile, ET.ParseError, EOFError) as exc:
-        raise InputError(f"{path}: not a readable SSP archive ({exc})") from None
+    except (OSError, zipfile.BadZipFile, ET.ParseError, EOFError, LookupError, ValueError) as exc:  # LookupError:
+        raise InputError(f"{path}: not a readable SSP archive ({exc})") from None  # an unknown XML encoding
     node = _system_node(root)
     if node is None or node.get("receiver") is None:
         raise InputError(f"{path}: no UCI system annotation ({ANNOTATION}); export it with uci export-ssp SYSTEM")

@@ -195,3 +195,39 @@ def frequency_grid(fmin: float, fmax: float, df: float, what: str = "frequencies
     if not (fmin >= 0 and df > 0):
         raise InputError(f"{what}: need fmin ≥ 0 and a step > 0 (got fmin {fmin:g}, step {df:g})")
     return linear_range(fmin, fmax, df, what)
+
+
+def memory_limit_bytes() -> float:
+    """What a study may hold in memory: ``UCI_MAX_MEMORY_GB`` GiB, or half this machine's memory."""
+    from components.errors import InputError
+
+    text = os.environ.get("UCI_MAX_MEMORY_GB", "")
+    if text:
+        try:
+            gb = float(text)
+        except ValueError:
+            gb = -1.0
+        if not gb > 0:
+            raise InputError(f"UCI_MAX_MEMORY_GB = {text!r}: expected a size in GiB > 0")
+        return gb * 2**30
+    try:
+        return 0.5 * os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 8.0 * 2**30
+
+
+def check_point_budget(n_points: int, spec, n_params: int, what: str) -> None:
+    """Refuse, before any sample or point is made, a study whose points and their results (power per path,
+    line and load, targets' pressure) would not fit in :func:`memory_limit_bytes` — e.g. ``--samples
+    100000000000`` (745 GiB of samples alone)."""
+    from components.errors import InputError
+
+    n_f, n_loads = len(spec.frequencies), max(len(spec.loads), 1)
+    n_targets = len(getattr(spec.components[spec.receiver].ntf, "targets", []) or []) if spec.receiver else 0
+    per_point = (8 * n_params + 500 + 8 * n_f * n_loads * (3 + 2 * len(spec.components))
+                 + 16 * n_f * n_loads * n_targets)
+    need, limit = float(n_points) * per_point, memory_limit_bytes()
+    if need > limit:
+        raise InputError(f"{what}: {n_points:.4g} points need about {need / 2**30:.3g} GiB for their values and "
+                         f"results, more than the {limit / 2**30:.3g} GiB a study may use (half this machine's "
+                         "memory; UCI_MAX_MEMORY_GB sets it): give fewer points")

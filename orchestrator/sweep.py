@@ -268,7 +268,7 @@ def run_points(model, points: list[dict], out: str, scheduler: str | None = None
 
         try:
             client = Client(scheduler, timeout="20s")
-        except OSError as exc:
+        except (OSError, ValueError, TypeError) as exc:
             raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
         try:
             remote = client.scatter(model, broadcast=True)
@@ -399,6 +399,12 @@ def run_sweep(system: str, vary: list[str], out: str, fmu_dir: str | None = None
     from .model import build_system
 
     varies = [parse_vary(v) for v in vary]
+    from .io import check_point_budget
+    from .system import load_system
+
+    n = float(np.prod([float(len(v)) for _, _, v in varies]))
+    check_point_budget(n, load_system(system), len(varies),  # the grid's product, before a point is made
+                       " × ".join(f"--vary {c}.{p} ({len(v)} values)" for c, p, v in varies))
     model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict)
     try:
         check_values(model, [(c, p, (v[0], v[-1]), None) for c, p, v in varies])  # before any work

@@ -177,9 +177,11 @@ def test_fuzzed_component_files_never_give_a_traceback(files, data):
             meta[key] = data.draw(st.sampled_from(JSON_VALUES), label="value")
         else:
             key = data.draw(st.sampled_from(sorted(k for k in z if k != "meta")), label="array")
-            z[key] = data.draw(st.sampled_from([np.zeros((0,)), np.zeros((3, 3)), np.array(["a", "b"]),
-                                                np.full(z[key].shape, np.nan), np.ones(z[key].shape, complex),
-                                                z[key].T, z[key].astype(np.int8)]), label="replacement")
+            a = z[key]
+            z[key] = data.draw(st.sampled_from([
+                lambda: np.zeros((0,)), lambda: np.zeros((3, 3)), lambda: np.array(["a", "b"]),
+                lambda: np.full(a.shape, np.nan), lambda: np.ones(a.shape, complex), lambda: a.T,
+                lambda: np.real(a).astype(np.int8), lambda: a[..., :-1]]), label="replacement")()
     z["meta"] = np.array(json.dumps(meta))
     p = d / "fuzzed.npz"
     np.savez(p, **z)

@@ -331,3 +331,31 @@ def test_a_damaged_component_file_is_refused_by_name(tmp_path):
         with pytest.raises(InputError) as exc:
             read_component(str(path), "c")
         assert want in str(exc.value) and str(path) in str(exc.value), (case, str(exc.value))
+
+
+BUDGET_CASES = {
+    "--samples 1e11": (["uncertainty", "suspension", "--sample", "bushing1.loss_scale=uniform(0.8,1.2)",
+                        "--samples", "100000000000"], "--samples 100000000000: 1e+11 points need about"),
+    "--popsize 1e11": (["optimise", "suspension", "--vary", "bushing1.angle_z=-10:10", "--objective",
+                        "power:1:500", "--popsize", "100000000000"], "--popsize 100000000000 × 1 parameters"),
+    "a 1001 × 1001 grid": (["sweep", "suspension", "--vary", "bushing1.angle_z=-50:50:0.1",
+                            "--vary", "bushing2.angle_z=-50:50:0.1"], "(1001 values) × --vary bushing2.angle_z"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BUDGET_CASES))
+def test_a_study_too_large_for_memory_is_refused_before_work(tmp_path, capsys, case):
+    """Sample counts, populations and grid products whose values and results would not fit in memory:
+    refused at once (before any sample, point or reduction) with the estimate and the limit, exit 2, nothing
+    written (regression: --samples 1e11 tried to allocate 745 GiB; a 1001 × 1001 grid started 125 251
+    chunks)."""
+    import time
+
+    from orchestrator.cli import main
+
+    args, want = BUDGET_CASES[case]
+    t = time.perf_counter()
+    assert main(args + ["--out", str(tmp_path / "out"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert want in err and "GiB a study may use" in err and "Traceback" not in err, err
+    assert time.perf_counter() - t < 30 and not (tmp_path / "out").exists()

@@ -11,7 +11,7 @@ def fmus(p) -> None:
 
 
 def sweep(p, chunk: int) -> None:
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+    p.add_argument("--scheduler", type=scheduler_address, default=None, metavar="ADDRESS",
                    help="run the chunks on an existing dask.distributed scheduler (tcp://host:port)")
     p.add_argument("--workers", type=positive_int, default=None, help="local worker processes ≥ 1 (default: one per core)")
     p.add_argument("--chunk-size", type=positive_int, default=chunk, help=f"points per checkpointed chunk ≥ 1 (default {chunk})")
@@ -56,3 +56,15 @@ def float_list(text: str) -> list[float]:
     if not values:
         raise argparse.ArgumentTypeError(f"{text!r}: expected comma-separated numbers")
     return values
+
+
+def scheduler_address(text: str) -> str:
+    """An argparse type: a dask.distributed scheduler address, ``PROTOCOL://HOST:PORT`` (tcp, tls, ucx, ws,
+    wss, inproc) or ``HOST:PORT``."""
+    import argparse
+    import re
+
+    if not re.fullmatch(r"(?:(?:tcp|tls|ucx|ws|wss)://)?(?:[A-Za-z0-9.\-]+|\[[0-9A-Fa-f:.]+\]):\d{1,5}/?"
+                        r"|inproc://[\w.\-/]+", text):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a scheduler address such as tcp://host:8786")
+    return text

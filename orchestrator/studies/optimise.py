@@ -137,6 +137,13 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
         raise InputError("--quantile needs --robust DEG")
     if robust is not None and not any(p in ANGLES for _, p in keys):
         raise InputError("--robust DEG perturbs the varied angles, and no angle is varied")
+    from ..io import check_point_budget
+    from ..system import load_system
+
+    per_generation = popsize * len(keys) * (robust_samples if robust is not None else 1)  # DE's population
+    check_point_budget(per_generation, load_system(system), len(keys),
+                       f"--popsize {popsize} × {len(keys)} parameters" + (f" × {robust_samples} robust samples"
+                                                                          if robust is not None else ""))
     model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict)
     try:
         obj_spec = parse_objective(objective, model)

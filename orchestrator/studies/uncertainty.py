@@ -148,6 +148,10 @@ def run_study(system: str, samples: list[str], n: int, out: str, method: str = "
         raise InputError("uncertainty: give at least one --sample COMPONENT.PARAM=DIST")
     specs = [parse_sample(s) for s in samples]
     keys = unique_keys([(c, p) for c, p, _, _ in specs], "--sample")
+    from ..io import check_point_budget
+    from ..system import load_system
+
+    check_point_budget(n, load_system(system), len(keys), f"--samples {n}")  # before a sample is drawn
     values = draw([d for _, _, d, _ in specs], n, method, seed)
     model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict)
     try:
