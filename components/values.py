@@ -11,7 +11,10 @@ not 1); finite unless said otherwise; in range; the shape asked for.
 """
 from __future__ import annotations
 
+import csv
+import io
 import math
+import os
 
 import numpy as np
 
@@ -79,3 +82,24 @@ def _rows(value, where):
     if not isinstance(value, (list, tuple)) or len(value) != 3:
         raise InputError(f"{where} = {value!r}: expected a 3 × 3 matrix [[..], [..], [..]]")
     return value
+
+
+def read_csv_rows(path) -> list[dict]:
+    """The rows of a CSV file with a header line, as dicts; a missing, unreadable or binary file (not
+    UTF-8 text, or with NUL bytes) is an :class:`InputError` naming it."""
+    path = os.fspath(path)
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            text = fh.read()
+    except FileNotFoundError:
+        raise InputError(f"{path}: file not found") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not a CSV file (not UTF-8 text: a binary file?)") from None
+    except OSError as exc:
+        raise InputError(f"{path}: {exc.strerror}") from None
+    if "\x00" in text:
+        raise InputError(f"{path}: not a CSV file (it contains NUL bytes: a binary file?)")
+    try:
+        return list(csv.DictReader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
+        raise InputError(f"{path}: not a valid CSV file ({exc})") from None

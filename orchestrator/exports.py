@@ -48,6 +48,11 @@ def build_system_fmus(system: str, names=None, out: str = ".", progress: bool = 
     if unknown:
         raise InputError(f"system {spec.name!r} has no component(s) {sorted(unknown)} ({', '.join(spec.components)})")
     selected = [n for n, c in spec.components.items() if c.kind is not None and (not names or n in names)]
+    if not selected:
+        others = ", ".join(f"{n} ({'FMU' if c.fmu else 'file'})" for n, c in spec.components.items()
+                           if not names or n in names)
+        raise InputError(f"system {spec.name!r}: no built-in component to build an FMU of ({others} are FMUs or "
+                         "files already; uci export-ssp turns component files into FMUs)")
     prepare_output_folder(out)
     lines = []
     for name in tqdm(selected, desc=f"build {spec.name}", unit="FMU", disable=not progress):

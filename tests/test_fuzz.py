@@ -177,7 +177,7 @@ def test_fuzzed_component_files_never_give_a_traceback(files, data):
             meta[key] = data.draw(st.sampled_from(JSON_VALUES), label="value")
         else:
             key = data.draw(st.sampled_from(sorted(k for k in z if k != "meta")), label="array")
-            a = z[key]
+            a = z[key] if z[key].dtype.kind in "biufc" else np.zeros(3)  # (a previous edit may have put text)
             z[key] = data.draw(st.sampled_from([
                 lambda: np.zeros((0,)), lambda: np.zeros((3, 3)), lambda: np.array(["a", "b"]),
                 lambda: np.full(a.shape, np.nan), lambda: np.ones(a.shape, complex), lambda: a.T,

@@ -359,3 +359,38 @@ def test_a_study_too_large_for_memory_is_refused_before_work(tmp_path, capsys, c
     err = capsys.readouterr().err
     assert want in err and "GiB a study may use" in err and "Traceback" not in err, err
     assert time.perf_counter() - t < 30 and not (tmp_path / "out").exists()
+
+
+def test_command_line_usage_errors_and_odd_files_are_one_line(tmp_path, capsys):
+    """`--samples -5`: one line naming the option and pointing at --help (not argparse's usage block); a
+    DMA table of random bytes; `uci build --system` of a system with nothing built in: one line each, exit 2,
+    no traceback (regressions)."""
+    from orchestrator.cli import main
+
+    for args, want in (
+            (["uncertainty", "suspension", "--samples", "-5", "--sample", "a.b=uniform(0,1)", "--out", "o"],
+             "uci uncertainty: error: argument --samples: '-5': expected a whole number ≥ 1 (see uci uncertainty --help)"),
+            (["sweep", "suspension", "--vary", "bushing1.angle_z=0:1:1", "--scheduler", "not a url", "--out", "o"],
+             "uci sweep: error: argument --scheduler: 'not a url': expected a scheduler address such as "
+             "tcp://host:8786 (see uci sweep --help)")):
+        with pytest.raises(SystemExit) as exc:
+            main(args)
+        err = capsys.readouterr().err
+        assert exc.value.code == 2 and err.strip() == want, err
+    (tmp_path / "dma.csv").write_bytes(bytes(range(256)) * 8)
+    assert main(["bushing", "--inner-radius", "0.012", "--outer-radius", "0.03", "--length", "0.06", "--dma",
+                 str(tmp_path / "dma.csv"), "--out", str(tmp_path / "b"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "DMA table: " in err and "not UTF-8 text" in err and "Traceback" not in err
+    (tmp_path / "c.npz").write_bytes(b"")
+    from components.formats import save_component
+    from test_fmi_conformance import _part
+
+    save_component(_part(), tmp_path / "c.npz")
+    (tmp_path / "s.toml").write_text('name = "files"\nreceiver = "c"\nconnections = [["c.a", "d.a"]]\n'
+                                     '[components.c]\nfile = "c.npz"\n[components.d]\nfile = "c.npz"\n'
+                                     '[[loads]]\nname = "x"\ncomponent = "c"\ncase = "one"\n')
+    assert main(["build", "--system", str(tmp_path / "s.toml"), "--out", str(tmp_path / "f"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "no built-in component to build an FMU of (c (file), d (file)" in err, err
+    assert not (tmp_path / "f").exists()

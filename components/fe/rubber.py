@@ -24,7 +24,6 @@ radial and conical stiffness of a bonded bushing depend on it strongly (docs/sol
 """
 from __future__ import annotations
 
-import csv
 import os
 from dataclasses import dataclass, field
 
@@ -32,6 +31,7 @@ import numpy as np
 
 from .. import evaluation
 from ..errors import InputError
+from ..values import read_csv_rows
 
 DEFAULT_NU = 0.4995
 DEFAULT_DENSITY = 1100.0  # kg/m³, a carbon-black filled NR compound
@@ -192,10 +192,9 @@ class TabulatedShear(Rubber):
         ``loss_modulus_pa`` or ``storage_modulus_pa`` + ``loss_factor``."""
         path = os.fspath(path)
         try:
-            with open(path, newline="") as fh:
-                rows = list(csv.DictReader(fh))
-        except OSError as exc:
-            raise InputError(f"DMA table {path!r}: {exc.strerror}") from None
+            rows = read_csv_rows(path)  # a missing, binary or malformed file: one message naming it
+        except InputError as exc:
+            raise InputError(f"DMA table: {exc}") from None
         if not rows:
             raise InputError(f"DMA table {path!r}: no data rows")
         cols = set(rows[0])

@@ -13,28 +13,8 @@ import os
 import numpy as np
 
 from ..errors import InputError
+from ..values import read_csv_rows  # noqa: F401  (the CSV rule, re-exported here)
 from .uff import read_records
-
-
-def read_csv_rows(path) -> list[dict]:
-    """The rows of a CSV file with a header line, as dicts; a missing, unreadable or binary file (not
-    UTF-8 text, or with NUL bytes) is an :class:`InputError` naming it."""
-    path = os.fspath(path)
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            text = fh.read()
-    except FileNotFoundError:
-        raise InputError(f"{path}: file not found") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{path}: not a CSV file (not UTF-8 text: a binary file?)") from None
-    except OSError as exc:
-        raise InputError(f"{path}: {exc.strerror}") from None
-    if "\x00" in text:
-        raise InputError(f"{path}: not a CSV file (it contains NUL bytes: a binary file?)")
-    try:
-        return list(csv.DictReader(io.StringIO(text, newline="")))
-    except csv.Error as exc:
-        raise InputError(f"{path}: not a valid CSV file ({exc})") from None
 
 
 def check_frequency_axis(f, where: str) -> np.ndarray:

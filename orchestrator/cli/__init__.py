@@ -17,6 +17,11 @@ class _Parser(argparse.ArgumentParser):
 
         self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
+    def error(self, message):
+        """A usage error is one line (naming the command and option) and a pointer to --help — not the
+        usage block around it; exit 2."""
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
 
 def build_parser() -> argparse.ArgumentParser:
     from . import (brake, build, bushing, cms, export_ssp, main_job, optimise, orientation, rims, run, sweep, tpa,
