@@ -115,14 +115,14 @@ class Placement:
         R = rotation(np.eye(3)["xyz".index(axis)] * float(angle_deg)) @ self.R
         return Placement(self.position.copy(), angles_of(R))
 
-    def with_(self, param: str, value: float) -> "Placement":
-        """A copy with one of :data:`PLACEMENT_PARAMS` changed."""
+    def with_(self, param: str, value: float, where: str = "placement") -> "Placement":
+        """A copy with one of :data:`PLACEMENT_PARAMS` changed (``where``: who is placed, for a refusal)."""
         pos, ang = self.position.copy(), self.angles_deg.copy()
         if param in ("x", "y", "z"):
             pos["xyz".index(param)] = value
         else:
             ang["xyz".index(param[-1])] = value
-        check_angles(ang, f"placement {param}")
+        check_angles(ang, f"{where} {param}")
         return Placement(pos, ang)
 
 

@@ -81,3 +81,33 @@ def safe_extract(path, target) -> list[str]:
     except (zipfile.BadZipFile, zipfile.LargeZipFile, NotImplementedError, EOFError) as exc:
         raise InputError(f"{path}: not a readable zip archive ({exc})") from None
     return [i.filename for i in infos]
+
+
+SCRATCH_PREFIXES = ("uci_fmu_", "uci_ssp_")  # the kinds of scratch_folder
+
+
+def scratch_folder(kind: str) -> str:
+    """A new temporary folder ``uci_<kind>_<pid>_…`` for an unpacked FMU or archive, after removing those a
+    killed process left (``kill -9``, a crash: its pid in the name no longer runs) — so crashed runs do not
+    fill TMPDIR (3 MB per FMU and run)."""
+    import shutil
+    import tempfile
+
+    base = tempfile.gettempdir()
+    prefix = f"uci_{kind}_"
+    try:
+        names = os.listdir(base)
+    except OSError:
+        names = []
+    for name in names:
+        ours = next((p for p in SCRATCH_PREFIXES if name.startswith(p)), None)
+        if ours is None:
+            continue
+        try:
+            pid = int(name[len(ours):].split("_", 1)[0])
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            shutil.rmtree(os.path.join(base, name), ignore_errors=True)
+        except (ValueError, PermissionError, OverflowError):
+            pass  # another naming, or another user's: not ours to judge
+    return tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}_")

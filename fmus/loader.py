@@ -24,7 +24,7 @@ from components.errors import InputError, UCIWarning
 from components.values import integer, number
 
 from . import variables as V
-from .archive import safe_extract
+from .archive import safe_extract, scratch_folder
 
 
 def _safe_extract(path: str, target: str) -> None:
@@ -42,7 +42,7 @@ def _extracted(path: str):
     key = (os.path.realpath(path), os.path.getmtime(path), os.path.getsize(path))
     entry = _EXTRACTED.get(key)
     if entry is None or not os.path.isdir(entry[0]):
-        target = tempfile.mkdtemp(prefix="uci_fmu_")
+        target = scratch_folder("fmu")
         try:
             _safe_extract(path, target)
         except BaseException:

@@ -274,7 +274,7 @@ def read_system(ssp_path) -> dict:
     is extracted, and every file it names — FMUs, spectra, the NTF table — must be an entry of the archive
     itself (no absolute path, no ``..``, nothing outside it). A malformed archive or value is an error naming
     the archive, the element and the value."""
-    from .archive import check_archive, member_name, safe_extract
+    from .archive import check_archive, member_name, safe_extract, scratch_folder
 
     path = os.fspath(ssp_path)
     try:
@@ -328,7 +328,7 @@ def read_system(ssp_path) -> dict:
     ntf = node.get("ntf")
     if ntf is not None:
         inside(ntf, "NTF table")
-    folder = tempfile.mkdtemp(prefix="uci_ssp_")
+    folder = scratch_folder("ssp")
     _EXTRACTED.append(folder)
     safe_extract(path, folder)
     loads = []

@@ -221,7 +221,7 @@ class System:
                              f"{', '.join(PLACEMENT_PARAMS)}; tunable: {', '.join(tun) or 'none'})")
         for p, v in values.items():
             if p in PLACEMENT_PARAMS:
-                self.placements[comp] = self.placements[comp].with_(p, v)
+                self.placements[comp] = self.placements[comp].with_(p, v, f"component {comp!r}: placement")
         tunables = {p: v for p, v in values.items() if p not in PLACEMENT_PARAMS}
         if tunables:
             source = self.__dict__.get("_ntf_model") if comp == self.spec.receiver else None

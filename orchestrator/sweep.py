@@ -159,7 +159,7 @@ def _moves(base: dict, point: dict, changing) -> dict:
     out = {c: base[c] for c in changing}
     for (comp, param), v in point.items():
         if param in PLACEMENT_PARAMS:
-            out[comp] = out[comp].with_(param, float(v))
+            out[comp] = out[comp].with_(param, float(v), f"component {comp!r}: placement")
     return out
 
 
@@ -225,9 +225,10 @@ def _key(model, points, chunk_size: int) -> str:
     return h.hexdigest()[:16]
 
 
-def _checkpoint_folder(out: str, key: str) -> str:
-    """``OUT/.sweep/KEY``, made if needed — inside ``OUT``: a ``.sweep`` (or key folder) that is a symbolic
-    link, or resolves elsewhere, is refused, so checkpoints are never written or read outside ``--out``."""
+def _checkpoint_folder(out: str, key: str, create: bool = True) -> str:
+    """``OUT/.sweep/KEY`` — inside ``OUT``: a ``.sweep`` (or key folder) that is a symbolic link, or resolves
+    elsewhere, is refused, so checkpoints are never written or read outside ``--out``; made with ``create``
+    (the sweep makes it with its first chunk, so a study refused before one leaves nothing)."""
     root = os.path.realpath(out)
     base = os.path.join(out, ".sweep")
     folder = os.path.join(base, key)
@@ -235,8 +236,9 @@ def _checkpoint_folder(out: str, key: str) -> str:
         if os.path.islink(p) or (os.path.exists(p) and not os.path.isdir(p)):
             raise InputError(f"{p}: the sweep's checkpoint folder is a link or a file, not a folder inside the "
                              "output folder: refused (remove it)")
-    os.makedirs(folder, exist_ok=True)
-    if not os.path.realpath(folder).startswith(root + os.sep):
+    if create:
+        os.makedirs(folder, exist_ok=True)
+    if os.path.exists(folder) and not os.path.realpath(folder).startswith(root + os.sep):
         raise InputError(f"{folder}: the sweep's checkpoint folder resolves outside the output folder: refused")
     return folder
 
@@ -251,13 +253,15 @@ def run_points(model, points: list[dict], out: str, scheduler: str | None = None
     if not points:
         raise InputError("sweep: no points to evaluate")
     model.evaluate()  # fail fast (singular system, bad data) before any worker starts
-    folder = _checkpoint_folder(final_path(out), _key(model, points, chunk_size))  # kept on interrupt
+    out_final, key = final_path(out), _key(model, points, chunk_size)
+    folder = _checkpoint_folder(out_final, key, create=False)  # kept on interrupt; made with the first chunk
     chunks = [points[i:i + chunk_size] for i in range(0, len(points), chunk_size)]
     path_of = [os.path.join(folder, f"chunk_{k:05d}.npz") for k in range(len(chunks))]
     todo = [k for k, p in enumerate(path_of) if not os.path.exists(p)]
     bar = tqdm(total=len(chunks), initial=len(chunks) - len(todo), desc="sweep", unit="chunk", disable=not progress)
 
     def save(k, res):
+        _checkpoint_folder(out_final, key)
         with atomic_path(path_of[k]) as tmp:
             with open(tmp, "wb") as fh:
                 np.savez(fh, **res)

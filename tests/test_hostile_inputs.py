@@ -394,3 +394,27 @@ def test_command_line_usage_errors_and_odd_files_are_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "no built-in component to build an FMU of (c (file), d (file)" in err, err
     assert not (tmp_path / "f").exists()
+
+
+def test_what_a_killed_run_left_in_the_temp_folder_is_removed_by_the_next(archive, tmp_path, monkeypatch):
+    """An unpacked FMU or archive folder of a process that no longer runs (kill -9, a crash) is removed when
+    the next run unpacks one; a live process's folder, and anything not named by us, stays."""
+    import subprocess
+    import tempfile
+
+    from orchestrator.system import load_system
+
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    tempfile.tempdir = None
+    try:
+        dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                              text=True).stdout.strip()
+        left = [tmp_path / f"uci_fmu_{dead}_abc", tmp_path / f"uci_ssp_{dead}_def"]
+        kept = [tmp_path / f"uci_fmu_{os.getpid()}_live", tmp_path / "uci_fmu_other", tmp_path / "mine"]
+        for d in left + kept:
+            d.mkdir()
+            (d / "x").write_text("x")
+        load_system(str(archive))  # unpacks the archive (and later its FMUs)
+        assert not any(d.exists() for d in left) and all(d.exists() for d in kept)
+    finally:
+        tempfile.tempdir = None

@@ -56,6 +56,14 @@ def test_monte_carlo_of_a_linear_case_matches_the_analytic_statistics(tmp_path, 
     assert np.array_equal(draw([s], 5, "lhs", 3), draw([s], 5, "lhs", 3))
     for name in ("uncertainty.csv", "rank_correlation.csv", "uncertainty.png"):
         assert (tmp_path / "lhs" / name).stat().st_size > 0
+    with open(tmp_path / "lhs" / "band_histogram.csv") as fh:  # the figure's histograms, as data
+        hist = list(csv.DictReader(fh))
+    with open(tmp_path / "lhs" / "samples.csv") as fh:
+        level = [float(r["f.band_10_100hz_power_db_re_1pw"]) for r in csv.DictReader(fh)]
+    band = [r for r in hist if float(r["band_lo_hz"]) == 10.0 and r["load"] == "f"]
+    assert sum(int(r["samples"]) for r in band) == n
+    assert float(band[0]["bin_lo_db_re_1pw"]) == pytest.approx(min(level))
+    assert float(band[-1]["bin_hi_db_re_1pw"]) == pytest.approx(max(level))
 
 
 @pytest.mark.parametrize("spec, message", [

@@ -227,6 +227,13 @@ def _write(out, model, specs, values, P, spl, bands, levels, rho, method, seed) 
     write_csv(f"{out}/rank_correlation.csv", ["parameter", "band_lo_hz", "band_hi_hz", "load", "spearman_rho"],
               [[names[k], lo, hi, load, rho[k, b, li]] for k in range(len(names))
                for b, (lo, hi) in enumerate(bands) for li, load in enumerate(loads)])
+    hist = []  # the band-level histograms of the figure, as data: the same bins
+    for li, load in enumerate(loads):
+        for b, (lo, hi) in enumerate(bands):
+            counts, edges = np.histogram(levels[:, b, li], bins=histogram_bins(len(P)))
+            hist += [[lo, hi, load, edges[k], edges[k + 1], int(counts[k])] for k in range(len(counts))]
+    write_csv(f"{out}/band_histogram.csv", ["band_lo_hz", "band_hi_hz", "load", "bin_lo_db_re_1pw",
+                                            "bin_hi_db_re_1pw", "samples"], hist)
     with atomic_path(f"{out}/uncertainty.h5") as tmp:
         with h5py.File(tmp, "w") as h:
             h.attrs["method"], h.attrs["seed"] = method, int(seed)
@@ -245,7 +252,13 @@ def _write(out, model, specs, values, P, spl, bands, levels, rho, method, seed) 
                 h.attrs["targets"] = np.array(targets, dtype="S")
                 h["spl_db"] = spl
     _figure(out, model, names, P, q, bands, levels, rho, loads)
-    return ["uncertainty.csv", "samples.csv", "rank_correlation.csv", "uncertainty.h5", "uncertainty.png"]
+    return ["uncertainty.csv", "samples.csv", "rank_correlation.csv", "band_histogram.csv", "uncertainty.h5",
+            "uncertainty.png"]
+
+
+def histogram_bins(n_samples: int) -> int:
+    """Bins of the band-level histograms (figure and ``band_histogram.csv``): n/10, 5 … 50."""
+    return max(5, min(50, n_samples // 10))
 
 
 def _figure(out, model, names, P, q, bands, levels, rho, loads) -> None:
@@ -266,7 +279,7 @@ def _figure(out, model, names, P, q, bands, levels, rho, loads) -> None:
         ax.legend(fontsize=8)
         ax = axes[1, li]
         for b, (lo, hi) in enumerate(bands):
-            ax.hist(levels[:, b, li], bins=max(5, min(50, len(P) // 10)), alpha=0.6, label=f"{lo:g}–{hi:g} Hz")
+            ax.hist(levels[:, b, li], bins=histogram_bins(len(P)), alpha=0.6, label=f"{lo:g}–{hi:g} Hz")
         ax.set_xlabel("band power [dB re 1 pW]")
         ax.set_ylabel("samples")
         ax.legend(fontsize=8)
