@@ -494,6 +494,10 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
         for name in builtin:  # the FMU takes the file's tunables; a build parameter it cannot take is refused
             c = spec.components[name]
             path = os.path.join(fmu_dir, f"{name}.fmu")
+            if c.sha256 is not None:  # the system file pins the code that runs for this part
+                from .system import _check_pin
+
+                _check_pin(c.sha256, path, f"{spec.path}: component {name!r} (--fmus {fmu_dir})")
             c.kind, c.fmu, c.parameters = None, path, fmu_parameters(c, path, f"{spec.path}: --fmus {fmu_dir}")
     comps = {}
     try:

@@ -63,6 +63,7 @@ class ComponentSpec:
     parameters: dict = field(default_factory=dict)
     placement: Placement = field(default_factory=Placement)
     ntf: object | None = None  # the receiver's noise transfer functions (components.tpa.NoiseTransferFunctions)
+    sha256: str | None = None  # a built-in's pin of the FMU that runs it under --fmus (checked there)
 
     @property
     def source(self) -> str:
@@ -226,7 +227,11 @@ def load_system(system: str) -> SystemSpec:
         for p in (spec.fmu, spec.file):
             if p is not None and not os.path.isfile(p):
                 raise InputError(f"{w}: {p} not found")
-        if "sha256" in c:
+        if "sha256" in c and spec.kind is not None:  # pins the FMU --fmus brings for it (code that runs)
+            if not (isinstance(c["sha256"], str) and re.fullmatch(r"[0-9a-fA-F]{64}", c["sha256"])):
+                raise InputError(f"{w}: sha256 = {c['sha256']!r}: expected 64 hexadecimal digits")
+            spec.sha256 = c["sha256"]
+        elif "sha256" in c:
             _check_pin(c["sha256"], spec.fmu or spec.file, w)
         if c.get("ntf") == "model":
             kind = c.get("model")

@@ -418,3 +418,33 @@ def test_what_a_killed_run_left_in_the_temp_folder_is_removed_by_the_next(archiv
         assert not any(d.exists() for d in left) and all(d.exists() for d in kept)
     finally:
         tempfile.tempdir = None
+
+
+def test_a_pin_on_a_built_in_component_pins_the_fmu_that_runs_it(tmp_path):
+    """`sha256` on a built-in component pins the FMU `--fmus DIR` brings for it (code that runs): the FMU
+    built from the file runs; a swapped one is refused before it is opened (regression: pins covered only
+    `fmu =` and `file =` components, never an `--fmus` folder)."""
+    import hashlib
+    import shutil
+
+    from orchestrator.exports import build_system_fmus
+    from orchestrator.model import build_system
+    from test_routes import TYRES
+
+    s = tmp_path / "s.toml"
+    s.write_text(TYRES.format(t2="k_radial = 4.0e5"))
+    fmus = tmp_path / "fmus"
+    build_system_fmus(str(s), out=str(fmus), progress=False)
+    digest = hashlib.sha256((fmus / "t2.fmu").read_bytes()).hexdigest()
+    text = s.read_text()
+    pinned = text.replace("[components.t2]\n", f'[components.t2]\nsha256 = "{digest}"\n', 1)
+    assert pinned != text
+    s.write_text(pinned)
+    with build_system(str(s), progress=False, fmu_dir=str(fmus)) as m:
+        m.evaluate()
+    shutil.copy(fmus / "t1.fmu", fmus / "t2.fmu")  # swapped
+    with pytest.raises(InputError, match=r"component 't2' \(--fmus .*\): .*t2.fmu has SHA-256 .*, not the pinned"):
+        build_system(str(s), progress=False, fmu_dir=str(fmus))
+    s.write_text(pinned.replace(digest, "abc"))
+    with pytest.raises(InputError, match="sha256 = 'abc': expected 64 hexadecimal digits"):
+        build_system(str(s), progress=False)
