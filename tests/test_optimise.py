@@ -64,6 +64,10 @@ def nominal_and_robust(sysfile, vary, objective, seed, tolerance, tmp_path, caps
         opt = next(r for r in csv.DictReader(fh) if r["case"] == "optimum")
     with h5py.File(tmp_path / "robust" / "optimise.h5") as h:
         x_rob = float(h["optimum"][0])
+        offsets = h["robust_offsets_deg"][()]  # the criterion is reproducible from the outputs …
+        assert offsets.shape == (16, 1) and np.abs(offsets).max() <= tolerance
+        err = float(h.attrs["robust_estimate_error_db"])  # … and reports its own error at the optimum
+        assert err == pytest.approx(abs(float(h["optimum_objective"][()]) - float(h["robust_check_objective"][()])))
     return opt, float(opt[f"{vary.split('=')[0]}_deg"]), x_rob
 
 

@@ -23,14 +23,19 @@ is the objective along each parameter through the optimum. ``optimise.h5`` holds
 from __future__ import annotations
 
 import re
+import warnings
 
 import numpy as np
 
 from components.coupling import PLACEMENT_PARAMS
-from components.errors import InputError
+from components.errors import InputError, UCIWarning
 
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
 from ..sweep import check_values, evaluate_points, parameter_column, unique_keys
+
+#: the robust criterion's estimate may differ this much [dB] at the optimum from one with 4 × the offsets
+#: before the study says so (the differences the study reports are tenths of a dB)
+ROBUST_TOLERANCE_DB = 0.05
 
 ANGLES = ("angle_x", "angle_y", "angle_z")
 
@@ -175,6 +180,18 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
                                      init="latinhypercube")
         x_opt, L_opt = np.asarray(res.x, float), float(res.fun)
         L_nom = float(f_obj(np.array(nominal_x))[0])
+        check = None
+        if rob is not None:  # the criterion's own error: again at the optimum with 4 × as many fresh offsets
+            u = qmc.LatinHypercube(d=len(keys), seed=np.random.default_rng(seed + 2)).random(4 * robust_samples)
+            fine = Objective(model, keys, obj_spec, {"offsets": (2 * u - 1) * robust * mask, "quantile": quantile})
+            L_fine = float(fine(x_opt)[0])
+            check = {"offsets": rob["offsets"], "fine_objective": L_fine, "estimate_error_db": abs(L_opt - L_fine)}
+            if check["estimate_error_db"] > ROBUST_TOLERANCE_DB:
+                warnings.warn(f"uci optimise --robust {robust:g}: the criterion from {robust_samples} offsets is "
+                              f"{L_opt:.3f} dB at the optimum, from {4 * robust_samples} fresh ones {L_fine:.3f} dB "
+                              f"({check['estimate_error_db']:.3f} dB apart, more than {ROBUST_TOLERANCE_DB:g} dB): "
+                              "the search may have followed the estimate's noise; give more --robust-samples",
+                              UCIWarning, stacklevel=2)
         # each parameter alone over its range (the others nominal), and the landscape through the optimum
         n_cut = 61
         single, cuts = [], []
@@ -189,7 +206,7 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
             cuts.append((grid, f_obj(X)))
         best_k = int(np.argmin([s[1] for s in single]))
         files = _write(out, model, specs, obj_spec, x_opt, L_opt, nominal_x, L_nom, single, best_k, history, cuts,
-                       res, robust, quantile, seed)
+                       res, robust, quantile, seed, check)
     finally:
         model.close()
     names = [f"{c}.{p}" for c, p, _, _ in specs]
@@ -198,7 +215,9 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
              f"objective: {what}, {obj_spec[2]:g}–{obj_spec[3]:g} Hz"
              + (f", robust over ±{robust:g}° ({'mean' if quantile is None else f'{quantile:g}-quantile'})"
                 if robust else ""),
-             f"  optimum {L_opt:.2f} dB at " + ", ".join(f"{n} = {v:.4g}" for n, v in zip(names, x_opt)),
+             f"  optimum {L_opt:.2f} dB at " + ", ".join(f"{n} = {v:.4g}" for n, v in zip(names, x_opt))
+             + (f" (the robust criterion's estimate: ±{check['estimate_error_db']:.3f} dB against "
+                f"{4 * robust_samples} fresh offsets)" if check else ""),
              f"  nominal {L_nom:.2f} dB: optimum {L_opt - L_nom:+.2f} dB",
              f"  best single parameter: {names[best_k]} = {single[best_k][0]:.4g} gives {single[best_k][1]:.2f} dB: "
              f"optimum {L_opt - single[best_k][1]:+.2f} dB"]
@@ -206,7 +225,7 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
 
 
 def _write(out, model, specs, obj_spec, x_opt, L_opt, x_nom, L_nom, single, best_k, history, cuts, res, robust,
-           quantile, seed) -> list[str]:
+           quantile, seed, check=None) -> list[str]:
     import h5py
 
     from ..plotting import pyplot
@@ -231,6 +250,10 @@ def _write(out, model, specs, obj_spec, x_opt, L_opt, x_nom, L_nom, single, best
             h["optimum"], h["optimum_objective"] = x_opt, L_opt
             h["nominal"], h["nominal_objective"] = np.asarray(x_nom), L_nom
             h["history"] = np.asarray(history, float).reshape(len(history), -1)
+            if check is not None:  # the criterion reproducible from the outputs, and its own error
+                h["robust_offsets_deg"] = check["offsets"]
+                h["robust_check_objective"] = check["fine_objective"]
+                h.attrs["robust_estimate_error_db"] = check["estimate_error_db"]
             for k, (g, Ls) in enumerate(cuts):
                 h[f"landscape/{names[k]}"] = np.column_stack([g, Ls])
     plt = pyplot()
