@@ -132,6 +132,10 @@ def all_or_nothing(func):
             if stage in str(exc):
                 exc.args = (str(exc).replace(stage, out),) + exc.args[1:]
             raise
+        except OSError as exc:  # a full or read-only disk: named by the file's final place, not the stage's
+            if isinstance(exc.filename, str) and stage in exc.filename:
+                exc.filename = exc.filename.replace(stage, out)
+            raise
         finally:
             shutil.rmtree(stage, ignore_errors=True)
             if created and not done:

@@ -448,3 +448,29 @@ def test_a_pin_on_a_built_in_component_pins_the_fmu_that_runs_it(tmp_path):
     s.write_text(pinned.replace(digest, "abc"))
     with pytest.raises(InputError, match="sha256 = 'abc': expected 64 hexadecimal digits"):
         build_system(str(s), progress=False)
+
+
+def test_a_full_disk_is_one_line_and_leaves_nothing_partial(tmp_path, capsys, monkeypatch):
+    """The disk filling up while `uci run` writes (ENOSPC from the CSV writer, simulated): one line naming
+    the file and the cause, exit 2, no traceback, no partial result in --out (regression: a traceback)."""
+    import errno
+
+    from orchestrator import results
+    from orchestrator.cli import main
+    from test_routes import TYRES
+
+    s = tmp_path / "s.toml"
+    s.write_text(TYRES.format(t2="k_radial = 4.0e5"))
+    calls = []
+
+    def full(path, *a, **k):
+        calls.append(path)
+        raise OSError(errno.ENOSPC, "No space left on device", path)
+
+    monkeypatch.setattr(results, "write_csv", full)
+    out = tmp_path / "out"
+    assert main(["run", str(s), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert calls and "No space left on device" in err and "Traceback" not in err and err.count("\n") == 1, err
+    assert ".uci-partial" not in err  # the final name, not the staging folder's
+    assert not out.exists() or not any(out.iterdir())

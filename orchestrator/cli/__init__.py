@@ -76,3 +76,14 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("uci: interrupted", file=sys.stderr)
         return 130
+    except OSError as exc:
+        import errno
+
+        if exc.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.EFBIG):
+            raise
+        # the machine's, not the input's: the disk is full, read-only or not ours; outputs are all or nothing,
+        # so nothing partial was left in --out
+        print(f"uci: error: {exc.filename or 'writing the outputs'}: {exc.strerror}; nothing was written to the "
+              "output folder (free space or choose another --out, then run again: finished chunks are kept)",
+              file=sys.stderr)
+        return 2
