@@ -100,6 +100,11 @@ def read_csv_rows(path) -> list[dict]:
     if "\x00" in text:
         raise InputError(f"{path}: not a CSV file (it contains NUL bytes: a binary file?)")
     try:
-        return list(csv.DictReader(io.StringIO(text, newline="")))
+        reader = csv.DictReader(io.StringIO(text, newline=""))
+        header = reader.fieldnames or []
+        repeated = sorted({h for h in header if header.count(h) > 1})
+        if repeated:  # DictReader would keep the last of them and drop the others without a word
+            raise InputError(f"{path}: column(s) {repeated} repeated in the header")
+        return list(reader)
     except csv.Error as exc:
         raise InputError(f"{path}: not a valid CSV file ({exc})") from None

@@ -474,3 +474,20 @@ def test_a_full_disk_is_one_line_and_leaves_nothing_partial(tmp_path, capsys, mo
     assert calls and "No space left on device" in err and "Traceback" not in err and err.count("\n") == 1, err
     assert ".uci-partial" not in err  # the final name, not the staging folder's
     assert not out.exists() or not any(out.iterdir())
+
+
+@pytest.mark.parametrize("text, want", [
+    ("frequency_hz,pressure_bar,pressure_bar\n100,1,2\n200,1,2\n", "column(s) ['pressure_bar'] repeated in the header"),
+    ("frequency_hz,amplitude\n100,1\n200,nan\n", "column 'amplitude': data row 2 is (nan+0j) (not a finite number)"),
+    ("frequency_hz,amplitude_re,amplitude_im\n100,1,inf\n200,1,0\n", "column 'amplitude': data row 1 is"),
+])
+def test_spectra_with_repeated_columns_or_non_finite_values_are_refused(tmp_path, text, want):
+    """A repeated column (DictReader kept the last and dropped the rest) or a NaN/inf value in a spectrum
+    (`uci brake --spectra`, a load's spectrum): refused naming the file, column and row (regression: merged
+    silently; written as nan levels)."""
+    from components.formats.spectra import read_spectra
+
+    (tmp_path / "s.csv").write_text(text)
+    with pytest.raises(InputError) as exc:
+        read_spectra(str(tmp_path / "s.csv"), ["amplitude"])
+    assert want in str(exc.value) and "s.csv" in str(exc.value), str(exc.value)

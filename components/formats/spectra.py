@@ -58,6 +58,10 @@ def read_spectra(path, names) -> tuple[np.ndarray, dict]:
                 raise InputError(f"{path}: no column {n!r} (or {n}_re/{n}_im); columns are {sorted(cols)}")
     except (TypeError, ValueError) as exc:
         raise InputError(f"{path}: a value is not a number or a row is short ({exc})") from None
+    for n, x in out.items():
+        bad = np.flatnonzero(~np.isfinite(x))
+        if bad.size:
+            raise InputError(f"{path}: column {n!r}: data row {bad[0] + 1} is {x[bad[0]]} (not a finite number)")
     return check_frequency_axis(f, path), out
 
 
