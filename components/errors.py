@@ -40,3 +40,11 @@ def complex_discard_is_an_error() -> None:
     import warnings
 
     warnings.filterwarnings("error", category=ComplexDiscarded)
+
+
+def machine_error(exc: OSError) -> bool:
+    """Whether an OSError is the machine's, not the input's and not a defect: the disk full (or over
+    quota, or a file too large for it), read-only, or not ours to write."""
+    import errno
+
+    return exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EACCES, errno.EPERM)

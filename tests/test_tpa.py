@@ -299,7 +299,7 @@ def test_damaged_ntf_tables_are_named(tmp_path):
     write_ntf(ntf, tmp_path / "n.csv")
     lines = (tmp_path / "n.csv").read_text().splitlines()
     (tmp_path / "dup.csv").write_text("\n".join([lines[0] + ",ear.m.fx_re"] + [ln + ",0" for ln in lines[1:]]) + "\n")
-    with pytest.raises(InputError, match="appear more than once"):
+    with pytest.raises(InputError, match="repeated in the header"):  # the one CSV rule
         read_ntf(tmp_path / "dup.csv")
     (tmp_path / "long.csv").write_text("\n".join([lines[0], lines[1] + ",7", lines[2]]) + "\n")
     with pytest.raises(InputError, match="data row 1 has more values than the header"):

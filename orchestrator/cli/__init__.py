@@ -77,9 +77,9 @@ def main(argv=None) -> int:
         print("uci: interrupted", file=sys.stderr)
         return 130
     except OSError as exc:
-        import errno
+        from components.errors import machine_error
 
-        if exc.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.EFBIG):
+        if not machine_error(exc):
             raise
         # the machine's, not the input's: the disk is full, read-only or not ours; outputs are all or nothing,
         # so nothing partial was left in --out
