@@ -495,7 +495,7 @@ def test_spectra_with_repeated_columns_or_non_finite_values_are_refused(tmp_path
 
 def test_a_thin_bushing_wall_is_refused_before_meshing():
     """A 0.1 mm rubber wall (43 200 section elements, seconds and 2 GB per line) is refused at once with the
-    count and the limit; the shipped walls (≤ ~1000 elements even at n_radial = 12) are far below it."""
+    count and the limit; the shipped 10 mm walls (1728 elements even at n_radial = 12) are far below it."""
     import time
 
     import numpy as np
@@ -507,5 +507,5 @@ def test_a_thin_bushing_wall_is_refused_before_meshing():
                                          r"the limit 2e\+04"):
         Bushing(0.012, 0.0121, 0.06)
     assert time.perf_counter() - t < 1.0
-    n_ax = max(8, int(np.ceil(12 * 0.06 / 0.018 / 2.0)) * 2)  # a shipped wall at twice the default n_radial
+    n_ax = max(8, int(np.ceil(12 * 0.06 / 0.010 / 2.0)) * 2)  # a shipped 10 mm wall at twice the default n_radial
     assert 2 * 12 * n_ax < MAX_ELEMENTS / 10

@@ -102,7 +102,7 @@ class Profile:
         return L / 2 - top, -L / 2 + bot
 
 
-MAX_ELEMENTS = 20_000  # section triangles (the default bushing has 432, n_radial = 12 on a shipped wall ~1000);
+MAX_ELEMENTS = 20_000  # section triangles (the default bushing has 432, n_radial = 12 on a shipped wall 1728);
 # ~120 000 unknowns per harmonic. Measured: a 0.1 mm wall (43 200 triangles) ran 4.8 s and 2 GB a line, 40 min
 # for a 500-line table; raise UCI_MAX_ELEMENTS (or Bushing(max_elements=...)) for such a part on purpose
 
