@@ -27,11 +27,6 @@ from . import variables as V
 from .archive import safe_extract, scratch_folder
 
 
-def _safe_extract(path: str, target: str) -> None:
-    """Extract an FMU under the limits of :mod:`fmus.archive` (paths inside, sizes bounded)."""
-    safe_extract(path, target)
-
-
 _EXTRACTED: dict = {}  # (path, mtime, size) -> [folder, open instances]
 _ONCE: set = set()  # FMU files that may be instantiated once per process and were
 _MODULES: dict = {}  # pythonfmu module name -> FMU file that brought it into this process (foreign FMUs)
@@ -44,7 +39,7 @@ def _extracted(path: str):
     if entry is None or not os.path.isdir(entry[0]):
         target = scratch_folder("fmu")
         try:
-            _safe_extract(path, target)
+            safe_extract(path, target)  # paths confined, sizes bounded (fmus.archive)
         except BaseException:
             shutil.rmtree(target, ignore_errors=True)
             raise

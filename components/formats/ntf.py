@@ -111,17 +111,9 @@ def read_ntf_uff58(path, interface_nodes: dict, target_nodes: dict) -> NoiseTran
 def _read_csv(path) -> NoiseTransferFunctions:
     from .spectra import read_csv_rows
 
-    rows = read_csv_rows(path)
+    rows = read_csv_rows(path)  # (a repeated column is refused there, for every CSV)
     if not rows or "frequency_hz" not in rows[0]:
         raise InputError(f"{path}: expected a CSV with a frequency_hz column and data rows")
-    import csv
-    import io
-
-    with open(path, newline="", encoding="utf-8-sig") as fh:
-        names = next(csv.reader(io.StringIO(fh.readline())))
-    twice = sorted({c for c in names if names.count(c) > 1})
-    if twice:
-        raise InputError(f"{path}: column(s) {twice[:3]} appear more than once")
     for k, r in enumerate(rows):
         if None in r or None in r.values():
             raise InputError(f"{path}: data row {k + 1} has {'more' if None in r else 'fewer'} values than the header")
