@@ -86,20 +86,19 @@ def safe_extract(path, target) -> list[str]:
 SCRATCH_PREFIXES = ("uci_fmu_", "uci_ssp_")  # the kinds of scratch_folder
 
 
-def scratch_folder(kind: str) -> str:
-    """A new temporary folder ``uci_<kind>_<pid>_…`` for an unpacked FMU or archive, after removing those a
-    killed process left (``kill -9``, a crash: its pid in the name no longer runs) — so crashed runs do not
-    fill TMPDIR (3 MB per FMU and run)."""
+def remove_dead_scratch() -> list[str]:
+    """Remove the temporary folders ``uci_fmu_<pid>_…``/``uci_ssp_<pid>_…`` whose process no longer runs
+    (``kill -9``, a crash); returns their paths."""
     import shutil
     import tempfile
 
     base = tempfile.gettempdir()
-    prefix = f"uci_{kind}_"
     try:
         names = os.listdir(base)
     except OSError:
         names = []
-    for name in names:
+    removed = []
+    for name in sorted(names):
         ours = next((p for p in SCRATCH_PREFIXES if name.startswith(p)), None)
         if ours is None:
             continue
@@ -108,6 +107,17 @@ def scratch_folder(kind: str) -> str:
             os.kill(pid, 0)
         except ProcessLookupError:
             shutil.rmtree(os.path.join(base, name), ignore_errors=True)
+            removed.append(os.path.join(base, name))
         except (ValueError, PermissionError, OverflowError):
             pass  # another naming, or another user's: not ours to judge
-    return tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}_")
+    return removed
+
+
+def scratch_folder(kind: str) -> str:
+    """A new temporary folder ``uci_<kind>_<pid>_…`` for an unpacked FMU or archive, after removing those a
+    killed process left (``kill -9``, a crash: its pid in the name no longer runs) — so crashed runs do not
+    fill TMPDIR (3 MB per FMU and run)."""
+    import tempfile
+
+    remove_dead_scratch()
+    return tempfile.mkdtemp(prefix=f"uci_{kind}_{os.getpid()}_")

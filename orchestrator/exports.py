@@ -7,7 +7,8 @@ import tempfile
 
 from components.errors import InputError
 
-from .io import all_or_nothing, prepare_output_folder
+from .io import all_or_nothing, final_path, prepare_output_folder
+from .pins import write_manifest
 from .registry import BUILTIN, make_builtin_recorded, model_ntf, shipped_parts
 
 
@@ -31,6 +32,7 @@ def build_fmus(names=None, out: str = ".", quick: bool = False, progress: bool =
         kind, params = parts[name]
         comp, record = make_builtin_recorded(kind, params, name)
         lines.append(f"wrote {build_fmu(comp, out, name, native=native, build=record)}")
+    lines.append(f"wrote {write_manifest(out, keep_from=final_path(out))}")
     return lines
 
 
@@ -59,6 +61,7 @@ def build_system_fmus(system: str, names=None, out: str = ".", progress: bool = 
         c = spec.components[name]
         comp, record = make_builtin_recorded(c.kind, c.parameters, name)
         lines.append(f"wrote {build_fmu(comp, out, name, native=native, build=record)}")
+    lines.append(f"wrote {write_manifest(out, keep_from=final_path(out))}")
     return lines
 
 

@@ -11,6 +11,7 @@ import shutil
 import tempfile
 import warnings
 
+from components.budget import memory_limit_bytes  # noqa: F401  (re-exported: the studies' budget)
 from components.formats.atomic import atomic_path, current_umask  # noqa: F401  (atomic_path: re-exported)
 
 
@@ -72,10 +73,11 @@ def _publish_uninterrupted(stage: str, out: str) -> None:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
-def _remove_stale_stages(out: str) -> None:
+def _remove_stale_stages(out: str) -> list[str]:
     """Staging folders left by a process that was killed (``kill -9``, power loss): the name carries
-    the writer's pid; a folder whose process is gone is removed."""
-    for name in os.listdir(out):
+    the writer's pid; a folder whose process is gone is removed. Returns their paths."""
+    removed = []
+    for name in sorted(os.listdir(out)):
         if not name.startswith(STAGE_PREFIX):
             continue
         try:
@@ -83,8 +85,26 @@ def _remove_stale_stages(out: str) -> None:
             os.kill(pid, 0)
         except ProcessLookupError:
             shutil.rmtree(os.path.join(out, name), ignore_errors=True)
-        except (ValueError, PermissionError):
+            removed.append(os.path.join(out, name))
+        except (ValueError, PermissionError, OverflowError):
             pass  # not ours to judge
+    return removed
+
+
+def clean(folders=()) -> list[str]:
+    """``uci clean [DIR ...]``: remove what killed runs left — unpacked FMUs and archives in the temporary
+    folder, and staging folders ``.uci-partial-*`` in each output folder ``DIR`` — when the process that
+    made them no longer runs. Nothing of a running command is touched."""
+    from components.errors import InputError
+    from fmus.archive import remove_dead_scratch
+
+    for d in folders:
+        if not os.path.isdir(d):
+            raise InputError(f"{d}: no such folder")
+    removed = remove_dead_scratch()
+    for d in folders:
+        removed += _remove_stale_stages(d)
+    return [f"removed {p}" for p in removed] + [f"{len(removed)} folder(s) left by stopped runs removed"]
 
 
 def all_or_nothing(func):
@@ -199,25 +219,6 @@ def frequency_grid(fmin: float, fmax: float, df: float, what: str = "frequencies
     if not (fmin >= 0 and df > 0):
         raise InputError(f"{what}: need fmin ≥ 0 and a step > 0 (got fmin {fmin:g}, step {df:g})")
     return linear_range(fmin, fmax, df, what)
-
-
-def memory_limit_bytes() -> float:
-    """What a study may hold in memory: ``UCI_MAX_MEMORY_GB`` GiB, or half this machine's memory."""
-    from components.errors import InputError
-
-    text = os.environ.get("UCI_MAX_MEMORY_GB", "")
-    if text:
-        try:
-            gb = float(text)
-        except ValueError:
-            gb = -1.0
-        if not gb > 0:
-            raise InputError(f"UCI_MAX_MEMORY_GB = {text!r}: expected a size in GiB > 0")
-        return gb * 2**30
-    try:
-        return 0.5 * os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
-        return 8.0 * 2**30
 
 
 def check_point_budget(n_points: int, spec, n_params: int, what: str) -> None:

@@ -489,15 +489,17 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
         if missing:
             raise InputError(f"--fmus {fmu_dir}: no {', '.join(f'{n}.fmu' for n in missing)} "
                              f"(build them with uci build --system {system} --out {fmu_dir})")
+        from .pins import check_fmu_folder
         from .registry import fmu_parameters
 
+        check_fmu_folder(fmu_dir)  # its SHA256SUMS, if it has one: every FMU there as built
         for name in builtin:  # the FMU takes the file's tunables; a build parameter it cannot take is refused
             c = spec.components[name]
             path = os.path.join(fmu_dir, f"{name}.fmu")
             if c.sha256 is not None:  # the system file pins the code that runs for this part
-                from .system import _check_pin
+                from .pins import check_pin
 
-                _check_pin(c.sha256, path, f"{spec.path}: component {name!r} (--fmus {fmu_dir})")
+                check_pin(c.sha256, path, f"{spec.path}: component {name!r} (--fmus {fmu_dir})")
             c.kind, c.fmu, c.parameters = None, path, fmu_parameters(c, path, f"{spec.path}: --fmus {fmu_dir}")
     comps = {}
     try:

@@ -125,22 +125,8 @@ def check_name(name, what: str, where: str) -> str:
     return name
 
 
-def _check_pin(expected, path, where) -> None:
-    """``sha256 = "…"``: the FMU or file must have exactly this SHA-256 (an FMU's code runs when it is loaded:
-    pinning it makes a system file refuse a swapped or tampered file)."""
-    import hashlib
-
-    if path is None:
-        raise InputError(f"{where}: sha256 pins an fmu or file; a built-in model has none")
-    if not (isinstance(expected, str) and re.fullmatch(r"[0-9a-fA-F]{64}", expected)):
-        raise InputError(f"{where}: sha256 = {expected!r}: expected 64 hexadecimal digits")
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    if h.hexdigest() != expected.lower():
-        raise InputError(f"{where}: {path} has SHA-256 {h.hexdigest()}, not the pinned {expected.lower()}: "
-                         "refusing a file that is not the one the system file names")
+from .pins import check_fmu_folder as _check_fmu_folder  # noqa: E402
+from .pins import check_pin as _check_pin  # noqa: E402  (one pin rule for files, FMUs and archives)
 
 
 def _vec3(value, where) -> np.ndarray:
@@ -420,3 +406,19 @@ def _from_ssp(path) -> SystemSpec:
             source = ModelNTF(list(rec.ntf.targets))
     return SystemSpec(s["name"] or os.path.basename(path)[:-4], path, freqs, comps, s["connections"], loads,
                       s["receiver"], ntf_source=source)
+
+
+def check_inputs(system=None, sha256=None, fmus=None, fmus_manifest=None) -> None:
+    """The command line's pins, checked before a command starts: ``--sha256`` on its system file or archive,
+    ``--fmus-manifest`` on its FMU folder."""
+    if sha256 is not None:
+        if system is None:
+            raise InputError("--sha256: pins the system file or archive; give the system too")
+        path = system if str(system).lower().endswith(".ssp") and os.path.isfile(system) else resolve(system)
+        _check_pin(sha256, path, f"--sha256 on {system}")
+    if fmus_manifest is not None:
+        if fmus is None:
+            raise InputError("--fmus-manifest: pins the FMUs of an --fmus folder; give --fmus DIR too")
+        if not os.path.isdir(fmus):
+            raise InputError(f"--fmus {fmus}: no such folder")
+        _check_fmu_folder(fmus, fmus_manifest)

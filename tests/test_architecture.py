@@ -16,7 +16,7 @@ PACKAGES = ("components", "fmus", "orchestrator")
 #: packages, lowest first: a module may import its own package and those before it
 PACKAGE_ORDER = {p: k for k, p in enumerate(PACKAGES)}
 #: layers inside components/, lowest first (same rule)
-COMPONENT_LAYERS = {"errors": 0, "values": 0, "evaluation": 0, "contract": 1, "checks": 1, "brake": 1, "tpa": 1, "fe": 2,
+COMPONENT_LAYERS = {"errors": 0, "values": 0, "budget": 0, "evaluation": 0, "contract": 1, "checks": 1, "brake": 1, "tpa": 1, "fe": 2,
                     "reduction": 3, "coupling": 3, "acoustics": 3, "parts": 4, "formats": 5}
 
 
@@ -171,7 +171,8 @@ NOT_A_ROUTE = {"cms-study": "the shipped test structure, verified against direct
                "rim-study": "the shipped rims (tests/test_rim.py)",
                "main": "build + run + orientation-study of the shipped suspension, each a route of its own",
                "tpa": "blocked-force identification on a system, checked in closed form (tests/test_tpa.py)",
-               "bushing": "the bushing FE itself (tests/test_bushing.py); its --rotate is a route"}
+               "bushing": "the bushing FE itself (tests/test_bushing.py); its --rotate is a route",
+               "clean": "computes nothing: removes what stopped runs left (tests/test_hostile_inputs.py)"}
 
 
 def test_every_input_route_joins_the_route_matrix():

@@ -416,6 +416,17 @@ def test_what_a_killed_run_left_in_the_temp_folder_is_removed_by_the_next(archiv
             (d / "x").write_text("x")
         load_system(str(archive))  # unpacks the archive (and later its FMUs)
         assert not any(d.exists() for d in left) and all(d.exists() for d in kept)
+
+        from orchestrator.cli import main
+        from orchestrator.io import STAGE_PREFIX
+
+        out = tmp_path / "out"  # and `uci clean`, without a next run: scratch and an output folder's stages
+        stages = [out / f"{STAGE_PREFIX}{dead}-x", out / f"{STAGE_PREFIX}{os.getpid()}-live"]
+        for d in left + stages:
+            d.mkdir(parents=True)
+        assert main(["clean", str(out)]) == 0
+        assert not any(d.exists() for d in left + stages[:1]) and all(d.exists() for d in kept + stages[1:])
+        assert main(["clean", str(tmp_path / "nowhere")]) == 2
     finally:
         tempfile.tempdir = None
 
@@ -442,13 +453,88 @@ def test_a_pin_on_a_built_in_component_pins_the_fmu_that_runs_it(tmp_path):
     s.write_text(pinned)
     with build_system(str(s), progress=False, fmu_dir=str(fmus)) as m:
         m.evaluate()
-    shutil.copy(fmus / "t1.fmu", fmus / "t2.fmu")  # swapped
+    shutil.copy(fmus / "t1.fmu", fmus / "t2.fmu")  # swapped, with the folder's manifest
+    (fmus / "SHA256SUMS").unlink()
     with pytest.raises(InputError, match=r"component 't2' \(--fmus .*\): .*t2.fmu has SHA-256 .*, not the pinned"):
         build_system(str(s), progress=False, fmu_dir=str(fmus))
     s.write_text(pinned.replace(digest, "abc"))
     with pytest.raises(InputError, match="sha256 = 'abc': expected 64 hexadecimal digits"):
         build_system(str(s), progress=False)
 
+
+
+def test_an_fmu_folder_and_a_system_archive_can_be_pinned(tmp_path, capsys):
+    """`uci build` writes SHA256SUMS (coreutils' format) beside its FMUs; a folder with one is checked as a
+    whole before any FMU in it is opened (a changed or an added FMU is refused by name), a manifest kept apart
+    is given with --fmus-manifest, and --sha256 pins the system file or SSP archive itself (regression: pins
+    covered neither an --fmus folder nor an archive)."""
+    import hashlib
+    import shutil
+
+    from orchestrator.cli import main
+    from orchestrator.exports import build_system_fmus
+    from orchestrator.pins import read_manifest, write_manifest
+    from test_routes import TYRES
+
+    s = tmp_path / "s.toml"
+    s.write_text(TYRES.format(t2="k_radial = 4.0e5"))
+    fmus = tmp_path / "fmus"
+    build_system_fmus(str(s), names=["t1"], out=str(fmus), progress=False)
+    build_system_fmus(str(s), names=["t2"], out=str(fmus), progress=False)  # adds to the folder's manifest
+    listed = read_manifest(fmus / "SHA256SUMS")
+    assert listed == {n: hashlib.sha256((fmus / n).read_bytes()).hexdigest() for n in ("t1.fmu", "t2.fmu")}
+    if shutil.which("sha256sum"):
+        import subprocess
+
+        subprocess.run(["sha256sum", "--check", "--quiet", "SHA256SUMS"], cwd=fmus, check=True)
+    apart = tmp_path / "kept-elsewhere.sha256"
+    shutil.copy(fmus / "SHA256SUMS", apart)
+    digest = hashlib.sha256(s.read_bytes()).hexdigest()
+
+    def run(*extra):
+        out = tmp_path / f"out{len(list(tmp_path.iterdir()))}"
+        code = main(["run", str(s), "--out", str(out), "--no-progress", "--fmus", str(fmus), *extra])
+        return code, capsys.readouterr().err, out
+
+    assert run("--sha256", digest, "--fmus-manifest", str(apart))[0] == 0
+    code, err, out = run("--sha256", "0" * 64)
+    assert code == 2 and f"--sha256 on {s}: {s} has SHA-256 {digest}, not the pinned 0000" in err, err
+    assert "Traceback" not in err and not out.exists()
+    with pytest.raises(SystemExit) as usage:
+        run("--sha256", "abc")
+    code, err = usage.value.code, capsys.readouterr().err
+    assert code == 2 and "argument --sha256: 'abc': expected a SHA-256, 64 hexadecimal digits" in err, err
+
+    with open(fmus / "t2.fmu", "ab") as fh:  # changed after the build
+        fh.write(b"\0")
+    code, err, out = run()
+    assert code == 2 and f"--fmus {fmus} (SHA256SUMS): t2.fmu has SHA-256 " in err and "not the listed" in err, err
+    assert not out.exists()
+    build_system_fmus(str(s), names=["t2"], out=str(fmus), progress=False)  # rebuilt: listed again
+    assert run()[0] == 0
+    shutil.copy(fmus / "t1.fmu", fmus / "t3.fmu")  # added by hand
+    code, err, _ = run()
+    assert code == 2 and "t3.fmu is not in the manifest" in err, err
+    (fmus / "t3.fmu").unlink()
+    with open(fmus / "t2.fmu", "ab") as fh:  # changed, and the folder's own manifest rewritten to match
+        fh.write(b"\0")
+    write_manifest(fmus)
+    assert run()[0] == 0
+    code, err, _ = run("--fmus-manifest", str(apart))
+    assert code == 2 and f"(--fmus-manifest {apart}): t2.fmu has SHA-256" in err, err  # the copy kept apart holds
+    apart.write_text("not a manifest\n")
+    code, err, _ = run("--fmus-manifest", str(apart))
+    assert code == 2 and f"{apart}: line 1: expected '<64 hex digits>  <file name>'" in err, err
+
+    ssp = tmp_path / "s.ssp"
+    assert main(["export-ssp", str(s), "--out", str(ssp), "--no-progress"]) == 0
+    pinned = hashlib.sha256(ssp.read_bytes()).hexdigest()
+    assert main(["run", str(ssp), "--out", str(tmp_path / "ssp_out"), "--no-progress", "--sha256", pinned]) == 0
+    with open(ssp, "ab") as fh:
+        fh.write(b"\0")
+    capsys.readouterr()
+    assert main(["run", str(ssp), "--out", str(tmp_path / "ssp_out2"), "--no-progress", "--sha256", pinned]) == 2
+    assert "not the pinned" in capsys.readouterr().err
 
 def test_a_full_disk_is_one_line_and_leaves_nothing_partial(tmp_path, capsys, monkeypatch):
     """The disk filling up while `uci run` writes (ENOSPC from the CSV writer, simulated): one line naming
@@ -509,3 +595,49 @@ def test_a_thin_bushing_wall_is_refused_before_meshing():
     assert time.perf_counter() - t < 1.0
     n_ax = max(8, int(np.ceil(12 * 0.06 / 0.010 / 2.0)) * 2)  # a shipped 10 mm wall at twice the default n_radial
     assert 2 * 12 * n_ax < MAX_ELEMENTS / 10
+
+
+MESH_CASES = {
+    "an arm meshed at 6 mm": ("link_arm", {"mesh_size": 0.006}, r"assembling K and M on 6127 hex elements of order 2 "
+                                                               r"needs about 4.49 GiB"),
+    "a body meshed at 12 mm": ("car_body", {"mesh_size": [0.012, 0.012, 0.012]}, r"assembling K and M on \d+ hex "),
+    "a rim of 360 sectors": ("rim", {"n_theta": 360, "mesh_size": 0.01}, r"assembling K and M on \d+ hex "),
+}
+
+
+@pytest.mark.parametrize("case", sorted(MESH_CASES))
+def test_a_mesh_too_fine_for_memory_is_refused_before_assembly(case, monkeypatch):
+    """A mesh size inside the grid-cell limit can still ask for more memory than the machine has (0.76 MB of
+    assembly per quadratic hexahedron): refused from the element count, before any matrix is allocated, naming
+    the component, the estimate and the limit."""
+    import time
+
+    from orchestrator.registry import make_builtin
+
+    kind, params, want = MESH_CASES[case]
+    monkeypatch.setenv("UCI_MAX_MEMORY_GB", "1")
+    t = time.perf_counter()
+    with pytest.raises(InputError, match=rf"component 'x'(?: \({kind}\))?: {want}.* more than the 1 GiB a job may use "
+                                         r"\(UCI_MAX_MEMORY_GB\): check the element size"):
+        make_builtin(kind, params, "x")
+    assert time.perf_counter() - t < 15
+
+
+def test_a_factorisation_too_large_for_memory_is_refused_from_pardisos_estimate(monkeypatch):
+    """The sparse direct solver's own estimate after ordering (PARDISO iparm 15–17) is checked before the
+    numerical factorisation allocates it."""
+    import numpy as np
+    import scipy.sparse as sp
+
+    from components.fe.solvers import available_backends, factorize
+
+    if "pardiso" not in available_backends():
+        pytest.skip("MKL PARDISO is not installed here")
+    n = 20_000
+    A = sp.diags([np.full(n - 1, -1.0), np.full(n, 4.0), np.full(n - 1, -1.0)], [-1, 0, 1]).tocsr()
+    x = factorize(A, "spd", backend="pardiso").solve(np.ones(n))
+    assert np.allclose(A @ x, 1.0)
+    monkeypatch.setenv("UCI_MAX_MEMORY_GB", "0.001")
+    with pytest.raises(InputError, match=r"a sparse factorisation of 20000 unknowns \(PARDISO's estimate after "
+                                         r"ordering\) needs about 0.0\d+ GiB, more than the 0.001 GiB"):
+        factorize(A, "spd", backend="pardiso")

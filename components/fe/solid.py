@@ -28,6 +28,7 @@ import scipy.sparse as sp
 import skfem
 from skfem.helpers import ddot, dot, sym_grad, trace
 
+from ..budget import check_memory
 from ..errors import InputError
 from .materials import Material
 from .mesh import MeshData
@@ -82,6 +83,11 @@ def element_matrices(basis: skfem.CellBasis, lam: float, mu: float, chunk: int =
     return K, M
 
 
+#: peak bytes of assembly per entry of the element matrices (K and M in COO, the CSR conversion, the basis
+#: at the quadrature points): measured 0.76 MB per 27-node hexahedron (81² entries) on the link arm at 2 426
+#: and 4 128 elements (peak RSS 2.0 and 3.3 GB).
+ASSEMBLY_BYTES_PER_ENTRY = 120
+
 _ELEMENTS = {
     (skfem.MeshHex1, 1): (skfem.ElementHex1, 2, 2),
     (skfem.MeshHex1, 2): (skfem.ElementHex2, 4, 4),
@@ -108,6 +114,10 @@ class FEModel:
         if key not in _ELEMENTS:
             raise InputError(f"no element for {type(self.mesh).__name__} of order {order} (use 1 or 2)")
         elem, self._iK, self._iM = _ELEMENTS[key]
+        local = 3 * elem().doflocs.shape[0]
+        check_memory(ASSEMBLY_BYTES_PER_ENTRY * local**2 * self.mesh.nelements,
+                     f"assembling K and M on {self.mesh.nelements} {type(self.mesh).__name__[4:-1].lower()} elements "
+                     f"of order {order}", "check the element size (mesh_size), or use a coarser mesh")
         self.element = skfem.ElementVector(elem())
         self.order = order
         subdomains = self.mesh.subdomains or {"all": np.arange(self.mesh.nelements)}

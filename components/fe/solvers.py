@@ -27,7 +27,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..errors import ModelError
+from ..budget import check_memory
+from ..errors import InputError, ModelError
 
 __all__ = ["factorize", "available_backends", "backend_name", "SymmetricPencil", "CondensedPencil", "start_vector"]
 
@@ -124,6 +125,14 @@ class _Pardiso:
             self.iparm[12] = 1  # indefinite (above the first resonance) matrices
         self.open = True
         self._call(11, np.zeros(1, self.dtype), np.zeros(1, self.dtype), 1)  # reordering, symbolic
+        # iparm(15–17) [KiB]: peak of the analysis, permanent memory, and what factorisation and solve add
+        need = 1024.0 * max(int(self.iparm[14]), int(self.iparm[15]) + int(self.iparm[16]))
+        try:  # before the numerical factorisation allocates it
+            check_memory(need, f"a sparse factorisation of {self.n} unknowns (PARDISO's estimate after ordering)",
+                         "use a coarser mesh, or a smaller model")
+        except InputError:
+            self.close()
+            raise
         if A is not None:
             self.refactor(self.a)
 

@@ -24,13 +24,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import (brake, build, bushing, cms, export_ssp, main_job, optimise, orientation, rims, run, sweep, tpa,
-                   uncertainty)
+    from . import (brake, build, bushing, clean, cms, export_ssp, main_job, optimise, orientation, rims, run, sweep,
+                   tpa, uncertainty)
 
     p = _Parser(prog="uci", description="Substructuring with undeformed coupling interfaces")
     sub = p.add_subparsers(dest="command", required=True)
     for command in (cms, build, main_job, export_ssp, bushing, brake, rims, run, orientation, sweep, tpa, uncertainty,
-                    optimise):
+                    optimise, clean):
         command.add_parser(sub)
     return p
 
@@ -58,11 +58,15 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     from components.errors import ComplexDiscarded, complex_discard_is_an_error
 
+    from ..system import check_inputs
+
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
             complex_discard_is_an_error()
             warnings.showwarning = _show_warning
+            check_inputs(getattr(args, "system", None), getattr(args, "sha256", None), getattr(args, "fmus", None),
+                         getattr(args, "fmus_manifest", None))
             for line in args.func(args):
                 print(line)
         return 0

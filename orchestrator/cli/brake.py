@@ -1,5 +1,6 @@
 """``uci brake pressure|speed|gamma|estimate``: roughness-noise laws and analyses (thesis ch. 2–3)."""
 from ..studies.brake import estimate_study, gamma_study, pressure_study, speed_study, system_estimate_study
+from . import options
 
 
 def add_parser(sub) -> None:
@@ -57,6 +58,7 @@ def add_parser(sub) -> None:
     y = bs.add_parser("system-estimate", help="Eq 3.4 inside a system: accelerations and p/a transfer functions "
                                               "from the system itself, against its exact target pressure")
     y.add_argument("system", help="system file whose receiver has noise transfer functions (ntf)")
+    options.pin(y)
     y.add_argument("--point", required=True, metavar="COMPONENT.INTERFACE",
                    help="where the accelerations are taken (a calliper, a knuckle): its three translations")
     y.add_argument("--target", default=None, help="the receiver's target (default its first)")

@@ -15,6 +15,7 @@ def add_parser(sub) -> None:
                    "structure), arm, bushing, car, rim, tyre; with --system: that system's components")
     b.add_argument("--system", default=None, help="build the built-in components of this system file / shipped "
                    "system (e.g. suspension: arm, bushing1, bushing2, car)")
+    options.pin(b)
     b.add_argument("--out", required=True, help="output folder for the .fmu files")
     b.add_argument("--quick", action="store_true", help="coarse meshes")
     b.add_argument("--native", action="store_true", help="compiled C FMUs (no Python at run time; needs a C compiler "

@@ -6,6 +6,7 @@ from . import options
 def add_parser(sub) -> None:
     w = sub.add_parser("optimise", help="joint (and robust) optimum of placements / parameters for a band objective")
     w.add_argument("system", help="system file, or a shipped system name")
+    options.pin(w)
     w.add_argument("--vary", action="append", required=True, metavar="COMPONENT.PARAM=LO:HI",
                    help="a placement (x, y, z, angle_x, angle_y, angle_z) or tunable parameter and its range; repeat")
     w.add_argument("--objective", required=True, metavar="SPEC",

@@ -7,7 +7,25 @@ def progress(p) -> None:
 
 
 def fmus(p) -> None:
-    p.add_argument("--fmus", default=None, help="folder of built FMUs (<component>.fmu) to use for built-in components")
+    p.add_argument("--fmus", default=None, help="folder of built FMUs (<component>.fmu) to use for built-in components "
+                   "(its SHA256SUMS, written by uci build, is checked)")
+    p.add_argument("--fmus-manifest", default=None, metavar="FILE",
+                   help="a SHA256SUMS kept apart from the --fmus folder: every FMU there must be listed and match")
+
+
+def pin(p) -> None:
+    p.add_argument("--sha256", type=sha256_hex, default=None, metavar="HEX",
+                   help="the system file or SSP archive must have this SHA-256 (refused otherwise)")
+
+
+def sha256_hex(text: str) -> str:
+    """An argparse type: 64 hexadecimal digits."""
+    import argparse
+    import re
+
+    if not re.fullmatch(r"[0-9a-fA-F]{64}", text):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a SHA-256, 64 hexadecimal digits")
+    return text.lower()
 
 
 def sweep(p, chunk: int) -> None:

@@ -1,5 +1,6 @@
 """``uci rim-study``: the five rims of thesis Table 6.1 (mass, disc stiffness, Eq 6.1 correlation)."""
 from ..studies.rims import run_study
+from . import options
 
 
 def add_parser(sub) -> None:
@@ -17,6 +18,7 @@ def add_parser(sub) -> None:
                    "impact-hammer tip)")
     p.add_argument("--patch-mesh", type=float, help="element size under the load patch [m] (default patch / 3)")
     p.add_argument("--system", help="also run this system (e.g. rim_suspension) once per rim: power into the car")
+    options.pin(p)
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=lambda a: run_study(a.out, a.rims, a.spl, a.fmin, a.fmax, a.df, a.n_theta, a.mesh_size,
                                             a.system, not a.no_progress, a.patch, a.patch_mesh))

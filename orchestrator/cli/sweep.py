@@ -6,6 +6,7 @@ from . import options
 def add_parser(sub) -> None:
     w = sub.add_parser("sweep", help="parameter study of a system: --vary COMPONENT.PARAM=START:STOP:STEP")
     w.add_argument("system", help="system file, or a shipped system name")
+    options.pin(w)
     w.add_argument("--vary", action="append", required=True, metavar="COMPONENT.PARAM=START:STOP:STEP",
                    help="placement (x, y, z, angle_x, angle_y, angle_z) or tunable parameter; repeat for a grid")
     w.add_argument("--out", required=True, help="output folder")

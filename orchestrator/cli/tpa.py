@@ -23,6 +23,7 @@ def add_parser(sub) -> None:
     t = sub.add_parser("tpa", help="component-based TPA: identify a source's blocked forces in situ (virtual test), "
                                    "validate them, transfer them to another assembly")
     t.add_argument("system", help="system file or shipped name; its load makes the operational responses")
+    options.pin(t)
     t.add_argument("--source", required=True, help="the active component whose blocked forces are identified")
     t.add_argument("--indicators", required=True, type=_names, metavar="COMP.IFACE[.DOF],...",
                    help="indicator DOFs on the passive side (six per interface, or one: ux uy uz rx ry rz)")

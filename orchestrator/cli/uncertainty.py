@@ -6,6 +6,7 @@ from . import options
 def add_parser(sub) -> None:
     w = sub.add_parser("uncertainty", help="Monte Carlo / Latin hypercube over placements and tunable parameters")
     w.add_argument("system", help="system file, or a shipped system name")
+    options.pin(w)
     w.add_argument("--sample", action="append", required=True, metavar="COMPONENT.PARAM=DIST",
                    help="a parameter's distribution (absolute values): " + ", ".join(
                        f"{d}({', '.join('abc'[:k])})" for d, k in DISTRIBUTIONS.items())
