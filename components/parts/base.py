@@ -8,6 +8,7 @@ A part module (one per component kind, registered in :data:`components.parts.BUI
 """
 from __future__ import annotations
 
+from .. import values
 from ..errors import InputError
 
 
@@ -39,10 +40,6 @@ def take(given: dict, defaults: dict, where: str, hint: str | None = None) -> di
 
 
 def number(value, name: str, where: str | None = None, positive: bool = True) -> float:
-    """A finite (positive) real number, or an :class:`InputError` naming the parameter (and ``where``)."""
-    pre = f"{where}: " if where else ""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (value == value and abs(value) != float("inf")):
-        raise InputError(f"{pre}parameter {name} = {value!r} must be a finite number")
-    if positive and not value > 0:
-        raise InputError(f"{pre}parameter {name} = {value!r} must be > 0")
-    return float(value)
+    """A part's parameter ``name`` as a finite (positive) float — :func:`components.values.number`, the one
+    rule for every route, with the message naming ``where`` and the parameter."""
+    return values.number(value, f"{where}: parameter {name}" if where else f"parameter {name}", positive=positive)

@@ -35,7 +35,6 @@ import skfem
 
 from ..contract import check_load_case, uci_interfaces
 from ..errors import InputError
-from ..values import number as strict_number
 from ..fe.axisym import HarmonicFE, rigid_sleeve_map, volume
 from ..fe.mesh import max_elements as mesh_limit
 from ..fe.rubber import Rubber, default_rubber, from_parameters, split_coefficients
@@ -298,7 +297,7 @@ class Bushing:
         changed = False
         for k, v in values.items():
             if k == "loss_scale" or (k.startswith("rubber.") and k[7:] in params):
-                v = strict_number(v, f"bushing {self.name!r}: parameter {k}")
+                v = number(v, k, f"bushing {self.name!r}", positive=False)
             if k == "loss_scale":
                 if not (np.isfinite(v) and v >= 0):
                     raise InputError(f"bushing {self.name!r}: loss_scale={v} must be ≥ 0 (a negative one is active)")
