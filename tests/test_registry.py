@@ -78,7 +78,7 @@ def test_a_new_kind_runs_in_a_system_and_as_an_fmu(spring_mass, tmp_path):
     assert main(["run", str(p), "--out", str(tmp_path / "run"), "--no-progress"]) == 0
     assert (tmp_path / "run" / "power.csv").exists()
     assert main(["build", "--system", str(p), "--out", str(tmp_path / "fmus"), "--no-progress"]) == 0
-    assert sorted(os.listdir(tmp_path / "fmus")) == ["s1.fmu", "s2.fmu"]
+    assert sorted(os.listdir(tmp_path / "fmus")) == ["SHA256SUMS", "s1.fmu", "s2.fmu"]
     code = ("import json, os, sys\nfrom fmus.loader import FMUComponent\nc = FMUComponent(sys.argv[1])\n"
             "D, T = c.dynamic_stiffness([10.0, 200.0], 'push')\n"
             "print('RESULT ' + json.dumps([D.real.tolist(), D.imag.tolist(), T.real.tolist()]), flush=True)\n")

@@ -357,7 +357,7 @@ def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind, monk
                            "--out", str(fmus), "--no-progress"] + (["--native"] if kind == "native" else []),
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
-    assert sorted(os.listdir(fmus)) == ["arm.fmu", "bushing1.fmu", "bushing2.fmu", "car.fmu"]
+    assert sorted(os.listdir(fmus)) == ["SHA256SUMS", "arm.fmu", "bushing1.fmu", "bushing2.fmu", "car.fmu"]
     tol = 0.0 if kind == "pythonfmu" else 1e-9
     import glob
 
