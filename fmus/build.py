@@ -60,7 +60,8 @@ def fmu_identifier(name: str) -> tuple[str, str]:
     return f"uci_{safe.lower()}", "Uci" + "".join(p[:1].upper() + p[1:] for p in safe.split("_"))
 
 
-def _version() -> str:
+def package_version() -> str:
+    """This package's version (recorded in every FMU it builds)."""
     from importlib.metadata import PackageNotFoundError, version
 
     try:
@@ -189,7 +190,7 @@ def build_frequency_sweep(out_dir, start_hz: float, stop_hz: float, step_hz: flo
 
     from .model_description import GUID_PLACEHOLDER
 
-    version = _version()
+    version = package_version()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     text = ("the frequency of a UCI system: output frequency [Hz] = the communication time (the start time "
@@ -246,10 +247,12 @@ def _pythonfmu_files():
             if "tests" not in p.relative_to(root).parts]
 
 
-def build_fmu(component, out_dir, name: str | None = None, native: bool = False, build: dict | None = None) -> Path:
+def build_fmu(component, out_dir, name: str | None = None, native: bool = False, build: dict | None = None,
+              provenance: dict | None = None) -> Path:
     """Write ``<out_dir>/<name>.fmu`` for a component an FMU can express (:func:`fmus.resource.expressible`);
     ``build``: what a built-in component was made from (its model, build parameters and tunables' defaults),
-    recorded in the model description (:func:`fmus.model_description.build_record`)."""
+    recorded in the model description (:func:`fmus.model_description.build_record`); ``provenance``: what a
+    wrapped supplier model was made from (:func:`fmus.model_description.provenance_record`)."""
     name = name or component.name
     identifier, cls = fmu_identifier(name)
     rec, variables = resource.records(component)
@@ -257,7 +260,7 @@ def build_fmu(component, out_dir, name: str | None = None, native: bool = False,
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     dest = out_dir / f"{name}.fmu"
-    version = _version()
+    version = package_version()
     with tempfile.TemporaryDirectory(prefix="uci_fmu_") as tmp:
         tmp = Path(tmp)
         res = tmp / "component.res"
@@ -281,7 +284,7 @@ def build_fmu(component, out_dir, name: str | None = None, native: bool = False,
             (tmp / "buildDescription.xml").write_text(_build_description(identifier, sources))
             files.append((tmp / "buildDescription.xml", "sources/buildDescription.xml"))
             xml = model_description(name, identifier, variables, f_range, True, False,
-                                    [s for s in sources if s.endswith(".c")], version, build)
+                                    [s for s in sources if s.endswith(".c")], version, build, provenance)
         else:
             h = _source_hash(RUNTIME_SOURCES)
             runtime, kernels = f"uci_fmu_runtime_{h}", f"uci_evaluation_{h}"
@@ -304,7 +307,8 @@ def build_fmu(component, out_dir, name: str | None = None, native: bool = False,
                               "library with its reuse fix; the FMU gets pythonfmu's own binary and can be "
                               "instantiated once per process only", UCIWarning, stacklevel=2)
             files.append((lib, f"binaries/{_platform()}/{identifier}.so"))
-            xml = model_description(name, identifier, variables, f_range, False, once, version=version, build=build)
+            xml = model_description(name, identifier, variables, f_range, False, once, version=version, build=build,
+                                    provenance=provenance)
         partial = out_dir / f".{name}.partial.fmu"  # renamed into place only when complete
         try:
             _write_zip(partial, xml, files)

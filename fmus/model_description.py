@@ -33,7 +33,8 @@ def generation_time() -> str | None:
 
 
 def model_description(name: str, identifier: str, variables: list, f_range, native: bool, once_per_process: bool,
-                      sources: list[str] | None = None, version: str = "", build: dict | None = None) -> bytes:
+                      sources: list[str] | None = None, version: str = "", build: dict | None = None,
+                      provenance: dict | None = None) -> bytes:
     """The XML bytes. ``native``: no external tool is needed and ``sources`` are listed (FMI 2.0
     SourceFiles); ``once_per_process``: the binary cannot host a second instance in one process;
     ``build``: what a built-in component was made from (JSON-able; :func:`build_record`), kept as FMI 2.0
@@ -72,9 +73,12 @@ def model_description(name: str, identifier: str, variables: list, f_range, nati
     stop = max(min(float(hi), start + 999.0), start)
     ET.SubElement(root, "DefaultExperiment", {"startTime": _num(start), "stopTime": _num(stop),
                                               "stepSize": _num(1.0 if stop - start >= 1.0 else max(stop - start, 1e-3))})
-    if build is not None:  # FMI 2.0: VendorAnnotations between DefaultExperiment and ModelVariables
+    if build is not None or provenance is not None:  # FMI 2.0: VendorAnnotations after DefaultExperiment
         tool = ET.SubElement(ET.SubElement(root, "VendorAnnotations"), "Tool", {"name": TOOL})
-        ET.SubElement(tool, "Build", {"record": json.dumps(build, sort_keys=True)})
+        if build is not None:
+            ET.SubElement(tool, "Build", {"record": json.dumps(build, sort_keys=True)})
+        if provenance is not None:  # a wrapped supplier model: its agreement and input (uci wrap)
+            ET.SubElement(tool, "Provenance", {"record": json.dumps(provenance, sort_keys=True)})
     mv = ET.SubElement(root, "ModelVariables")
     for vr, v in enumerate(variables):
         attrs = {"name": v.name, "valueReference": str(vr), "causality": v.causality, "variability": v.variability}
@@ -119,6 +123,16 @@ def _inputs_of(variables, index: int) -> list[int]:
 def build_record(fmu_path) -> dict | None:
     """The build record :func:`model_description` wrote into an FMU's VendorAnnotations (None: the FMU has
     none — a partner's, or one not built from a built-in kind); a damaged one is a ValueError."""
+    return _record(fmu_path, "Build")
+
+
+def provenance_record(fmu_path) -> dict | None:
+    """What ``uci wrap`` stamped into an FMU: the agreement's id and SHA-256, the input file's name and SHA-256
+    (None: not a wrapped FMU); a damaged one is a ValueError."""
+    return _record(fmu_path, "Provenance")
+
+
+def _record(fmu_path, element: str) -> dict | None:
     with zipfile.ZipFile(fmu_path) as z:
         info = z.getinfo("modelDescription.xml")
         if info.file_size > 64 * 2**20:
@@ -129,10 +143,10 @@ def build_record(fmu_path) -> dict | None:
             raise ValueError(f"modelDescription.xml: {exc}") from None
     for tool in root.iterfind("VendorAnnotations/Tool"):
         if tool.get("name") == TOOL:
-            el = tool.find("Build")
+            el = tool.find(element)
             if el is not None:
                 rec = json.loads(el.get("record", ""))
                 if not isinstance(rec, dict):
-                    raise ValueError("the build record is not a JSON object")
+                    raise ValueError(f"the {element.lower()} record is not a JSON object")
                 return rec
     return None

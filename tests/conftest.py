@@ -11,11 +11,17 @@ STEEL = Material("steel", E=210e9, nu=0.3, rho=7800.0, eta=0.01)
 
 @pytest.fixture(scope="session", autouse=True)
 def component_cache(tmp_path_factory):
-    """Reduced parts are cached in a folder of the test session, never in the user's cache
-    (subprocesses inherit it)."""
+    """Reduced parts are cached in a folder of the test session, never in the user's cache (subprocesses
+    inherit it). The xdist workers of one run share it: a part one reduces (the car body, 27 s) the other
+    loads, and the cache writes each entry atomically, so two workers writing one key both leave it whole."""
     import os
 
-    os.environ["UCI_CACHE"] = str(tmp_path_factory.mktemp("uci_cache"))
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent  # the run's folder, above each worker's popen-gw<N>
+    folder = base / "uci_cache"
+    folder.mkdir(exist_ok=True)
+    os.environ["UCI_CACHE"] = str(folder)
 
 
 @pytest.fixture(scope="session")

@@ -16,7 +16,7 @@ PACKAGES = ("components", "fmus", "orchestrator")
 #: packages, lowest first: a module may import its own package and those before it
 PACKAGE_ORDER = {p: k for k, p in enumerate(PACKAGES)}
 #: layers inside components/, lowest first (same rule)
-COMPONENT_LAYERS = {"errors": 0, "values": 0, "budget": 0, "evaluation": 0, "contract": 1, "checks": 1, "brake": 1, "tpa": 1, "fe": 2,
+COMPONENT_LAYERS = {"errors": 0, "values": 0, "budget": 0, "evaluation": 0, "contract": 1, "checks": 1, "acceptance": 1, "brake": 1, "tpa": 1, "fe": 2,
                     "reduction": 3, "coupling": 3, "acoustics": 3, "parts": 4, "formats": 5}
 
 

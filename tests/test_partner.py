@@ -95,22 +95,45 @@ def test_op4_written_by_an_independent_writer():
     assert np.abs(D1 - D0).max() <= 1e-14 * np.abs(D0).max()
 
 
-def test_worked_partner_example(tmp_path, monkeypatch):
-    """docs/partner-example.md, run as written (in a subprocess: it loads an FMU)."""
+def test_the_walkthrough_runs_as_written(tmp_path, monkeypatch, capsys):
+    """docs/partner-example.md, every command in order in an empty folder: the OEM's agreement, the
+    supplier's wrap and check (two inputs, both FMU kinds), the OEM's check on receipt and the run with the
+    swap — whose power into the body equals the OEM's own run."""
+    import csv
     import re
+    import shlex
     import subprocess
     import sys
     from pathlib import Path
 
+    from orchestrator.cli import main
+
+    pytest.importorskip("pyyeti")
     doc = (Path(__file__).parents[1] / "docs" / "partner-example.md").read_text()
-    code = re.search(r"```python\n(.*?)```", doc, re.S).group(1)
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, cwd=tmp_path)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    errs = dict(ln.rsplit(" ", 1) for ln in proc.stdout.strip().splitlines()[-3:])
-    assert float(errs["reduced matrices"]) < 1e-8
-    assert float(errs["FMU"]) < 1e-12
-    # the stiff connector has D ≈ K − ω²M: 1 Hz lines interpolate linearly to ~1e-9 of D
-    assert float(errs["D(f) table"]) < 1e-8
+    monkeypatch.chdir(tmp_path)
+    files = re.findall(r"<!-- file: (\S+) -->\n```\w*\n(.*?)```", doc, re.S)
+    assert {n for n, _ in files} == {"supplier_solver.py", "swapped.toml"}
+    for name, body in files:
+        (tmp_path / name).write_text(body)
+    commands = [ln[2:] for block in re.findall(r"```console\n(.*?)```", doc, re.S)
+                for ln in block.splitlines() if ln.startswith("$ ")]
+    assert len(commands) == 8 and sum(c.startswith("uci check") for c in commands) == 2
+    for cmd in commands:
+        args = shlex.split(cmd)
+        if args[0] == "python":
+            proc = subprocess.run([sys.executable, *args[1:]], capture_output=True, text=True, timeout=600)
+            assert proc.returncode == 0, proc.stderr[-2000:]
+        else:
+            assert args[0] == "uci" and main(args[1:]) == 0, (cmd, capsys.readouterr().err)
+
+    def power(path):
+        with open(path) as fh:
+            rows = list(csv.reader(fh))
+        return np.array([[float(x) for x in r[1:]] for r in rows[1:]])
+
+    ours, swapped = power(tmp_path / "own/run/power.csv"), power(tmp_path / "received/run/power.csv")
+    assert np.abs(swapped - ours).max() <= 1e-9 * np.abs(ours).max()
+    assert "verdict: **conforms**" in (tmp_path / "received/check/check.md").read_text()
 
 
 def test_dmig_route_written_with_pyyeti(partner_matrices, tmp_path):

@@ -32,6 +32,8 @@ ROUTES = {
     # system routes
     "run", "export-ssp", "ssp:pythonfmu", "ssp:native", "fmus", "sweep", "orientation-study", "optimise",
     "uncertainty", "bushing-rotate", "build",
+    # the supplier's side: an agreement, a wrapped supplier model, its acceptance test
+    "agreement", "wrap", "check",
 }
 
 F_SYS = np.array([3.0, 17.0, 55.0, 120.0, 233.0])  # the system's lines [Hz]: odd, not on a round grid
@@ -490,6 +492,39 @@ def test_ssp_archive_of_both_fmu_kinds_equals_the_reference(setup, tmp_path, kin
     close(P, setup["ref"][0])
     close(res.receiver_forces(), setup["ref"][1])
 
+
+
+@pytest.mark.parametrize("kind", ["pythonfmu", "native"])
+def test_a_wrapped_supplier_part_equals_the_reference(setup, tmp_path, kind):
+    """uci agreement for the connector (two interfaces, non-identity axes, turned), the supplier's own K, M,
+    K_η with the rows scrambled and a DOF map, uci wrap to either FMU kind, uci check accepting it, and the
+    system with it: the dense reference."""
+    import csv
+
+    from components.contract import DOF_NAMES
+    from orchestrator.cli import main
+
+    mid = setup["parts"]["mid"]
+    assert main(["agreement", str(setup["path"]), "mid", "--out", str(tmp_path / "mid.toml")]) == 0
+    rng = np.random.default_rng(11)
+    perm = rng.permutation(mid.K.shape[0])
+    rows = np.argsort(perm)[:mid.nb]
+    np.savez(tmp_path / "mid_km.npz", K=mid.K[np.ix_(perm, perm)], M=mid.M[np.ix_(perm, perm)],
+             K_eta=mid.Ke[np.ix_(perm, perm)])
+    with open(tmp_path / "map.csv", "w", newline="") as fh:
+        csv.writer(fh).writerows([["interface", "dof", "row"]] + [[name, d, int(rows[6 * k + j])] for k, (name, _, _)
+                                 in enumerate(mid.ifaces) for j, d in enumerate(DOF_NAMES)])
+    out = tmp_path / "fmu" / "mid.fmu"
+    out.parent.mkdir()
+    assert main(["wrap", str(tmp_path / "mid_km.npz"), "--agreement", str(tmp_path / "mid.toml"), "--out", str(out),
+                 "--map", str(tmp_path / "map.csv")] + (["--native"] if kind == "native" else [])) == 0
+    assert main(["check", str(out), "--agreement", str(tmp_path / "mid.toml"), "--out", str(tmp_path / "c")]) == 0
+    files = {k: ("file", str(setup["tmp"] / v[1])) for k, v in setup["files"].items()}
+    files["mid"] = ("fmu", str(out))
+    lines, body = write_system(tmp_path, setup["parts"], setup["placements"], setup["connections"], files)
+    P, res = power(system_file(tmp_path, lines, body, GRID))
+    close(P, setup["ref"][0])
+    close(res.receiver_forces(), setup["ref"][1])
 
 def test_sweep_points_equal_the_reference_of_each_point(setup):
     """Sweep points (a placement angle of the loaded source and the receiver's loss factor) against the dense

@@ -24,13 +24,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import (brake, build, bushing, clean, cms, export_ssp, main_job, optimise, orientation, rims, run, sweep,
-                   tpa, uncertainty)
+    from . import (agreement, brake, build, bushing, check, clean, cms, export_ssp, main_job, optimise, orientation,
+                   rims, run, sweep, tpa, uncertainty, wrap)
 
     p = _Parser(prog="uci", description="Substructuring with undeformed coupling interfaces")
     sub = p.add_subparsers(dest="command", required=True)
     for command in (cms, build, main_job, export_ssp, bushing, brake, rims, run, orientation, sweep, tpa, uncertainty,
-                    optimise, clean):
+                    optimise, agreement, wrap, check, clean):
         command.add_parser(sub)
     return p
 
@@ -58,6 +58,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     from components.errors import ComplexDiscarded, complex_discard_is_an_error
 
+    from ..supplier import NotConforming
     from ..system import check_inputs
 
     try:
@@ -70,6 +71,9 @@ def main(argv=None) -> int:
             for line in args.func(args):
                 print(line)
         return 0
+    except NotConforming as exc:  # the report is written; the verdict is the exit status
+        print(f"uci: {exc}", file=sys.stderr)
+        return 1
     except UCIError as exc:
         print(f"uci: error: {exc}", file=sys.stderr)
         return 2

@@ -86,3 +86,25 @@ def scheduler_address(text: str) -> str:
                         r"|inproc://[\w.\-/]+", text):
         raise argparse.ArgumentTypeError(f"{text!r}: expected a scheduler address such as tcp://host:8786")
     return text
+
+
+def positive_float(text: str) -> float:
+    """An argparse type: a finite number > 0."""
+    return _real(text, strict=True)
+
+
+def nonnegative_float(text: str) -> float:
+    """An argparse type: a finite number ≥ 0."""
+    return _real(text, strict=False)
+
+
+def _real(text: str, strict: bool) -> float:
+    import argparse
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not abs(value) < float("inf") or value < 0 or (strict and value == 0):  # NaN fails the first test
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a finite number {'>' if strict else '≥'} 0")
+    return value
