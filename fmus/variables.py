@@ -128,7 +128,8 @@ def _dof_unit(i: int, kind: str) -> str:
     return {"u": "rad" if rot else "m", "F": "N.m" if rot else "N"}[kind]
 
 
-def _stiffness_unit(i: int, j: int) -> str:
+def stiffness_unit(i: int, j: int) -> str:
+    """The unit of D[i, j] (0-based interface DOFs): N/m, N/rad, N.m/m or N.m/rad."""
     return {(False, False): "N/m", (False, True): "N/rad", (True, False): "N.m/m", (True, True): "N.m/rad"}[
         (i % 6 >= 3, j % 6 >= 3)]
 
@@ -173,9 +174,9 @@ def table(n: int, interfaces, loads, tunables: dict, f_range, variants: bool = F
     for part, what in (("re", "real"), ("im", "imaginary")):
         for i in range(n):
             for j in range(n):
-                v.append(Var(f"D_{part}[{i + 1},{j + 1}]", "Real", *out, None, _stiffness_unit(i, j),
+                v.append(Var(f"D_{part}[{i + 1},{j + 1}]", "Real", *out, None, stiffness_unit(i, j),
                              f"{what} part of D(f): {_force(interfaces, i)} per {_motion(interfaces, j)} "
-                             f"[{_stiffness_unit(i, j)}] (row {i + 1}, column {j + 1}); F = D U + T, {dof}",
+                             f"[{stiffness_unit(i, j)}] (row {i + 1}, column {j + 1}); F = D U + T, {dof}",
                              "calculated"))
     for part, what in (("re", "real"), ("im", "imaginary")):
         for i in range(n):

@@ -306,6 +306,7 @@ def _fmu_findings(path, agreement) -> list[tuple]:
         problems = [f"not readable: {exc}"]
     out.append(("FMI 2.0 validity", not problems, "; ".join(map(str, problems[:5])) if problems else
                 "fmpy validate: the model description follows the FMI 2.0 schema and rules"))
+    out.append(_unit_finding(path))
     try:
         rec = provenance_record(path)
     except (ValueError, KeyError) as exc:
@@ -321,6 +322,36 @@ def _fmu_findings(path, agreement) -> list[tuple]:
                     f"wrapped from {inp.get('file')} ({inp.get('type')}, SHA-256 {str(inp.get('sha256'))[:16]}…) "
                     f"against {rec.get('agreement', {}).get('id')}"))
     return out
+
+
+def _unit_finding(path) -> tuple:
+    """The units the FMU declares for its frequency and D against the contract's (Hz; N/m, N/rad, N.m/m,
+    N.m/rad by DOF pair): a wrong one fails, none declared is information (the contract is SI)."""
+    import re
+
+    from fmpy import read_model_description
+
+    from fmus.variables import FREQUENCY, stiffness_unit
+
+    try:
+        variables = read_model_description(path).modelVariables
+    except Exception as exc:  # noqa: BLE001  (fmpy raises several types)
+        return ("units", False, f"the model description cannot be read: {exc}")
+    wrong, missing = [], 0
+    for v in variables:
+        m = re.fullmatch(r"D_(?:re|im)\[(\d+),(\d+)\]", v.name)
+        want = "Hz" if v.name == FREQUENCY else stiffness_unit(int(m[1]) - 1, int(m[2]) - 1) if m else None
+        if want is None:
+            continue
+        if not v.unit:
+            missing += 1
+        elif v.unit != want:
+            wrong.append(f"{v.name} in {v.unit!r}, not {want!r}")
+    if wrong:
+        return ("units", False, f"{len(wrong)} variable(s) in other units than the contract's, e.g. {wrong[0]}")
+    if missing:
+        return ("units", None, f"{missing} frequency/D variable(s) declare no unit (the contract is SI)")
+    return ("units", True, "frequency in Hz and D in N/m, N/rad, N.m/m, N.m/rad by DOF pair, as the contract")
 
 
 def _own_agreement(part, table_lines):
