@@ -194,7 +194,11 @@ def read_supplier_model(path: str, agreement, mass=None, damping=None, eta=None,
                 nodes[r["interface"]] = integer(int(r["node"]), f"{dof_map}: line {k}: node", minimum=0)
             except (KeyError, ValueError):
                 raise InputError(f"{dof_map}: line {k}: expected columns interface, node (a whole number)") from None
-        t = read_uff58(path, name, interfaces, nodes)
+        names = [i["name"] for i in interfaces]
+        if set(nodes) != set(names):
+            raise InputError(f"{dof_map}: the node map names {sorted(nodes)}; the agreement's interfaces are "
+                             f"{names}: give one node per interface")
+        t = read_uff58(path, name, interfaces, [nodes[n] for n in names])
     t.name = name
     return t, kind, t.f_table
 

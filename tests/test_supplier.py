@@ -280,7 +280,8 @@ def test_a_bushing_delivered_as_a_table_equals_the_oems_bushing(oem, tmp_path, c
     wrapped as both FMU kinds, accepted, and the suspension with it equals the OEM's run to round-off (a table
     on the system's lines is exact there; between lines it is interpolated linearly, which the agreed step
     bounds). A rubber bushing's D(f) follows its viscoelastic G(ω): reduced K/M matrices with a constant loss
-    factor are another model of it, not the same one, so the bushing is swapped as a table."""
+    factor are another model of it, not the same one, so the bushing is swapped as a table — and as measured
+    FRFs (UFF58 receptances, one node per interface)."""
     from components.formats.agreement import read_agreement
     from components.formats.tables import write_csv
     from orchestrator.model import build_system
@@ -305,3 +306,27 @@ def test_a_bushing_delivered_as_a_table_equals_the_oems_bushing(oem, tmp_path, c
         with build_system(str(d / "b_swapped.toml"), progress=False) as m:
             P = m.evaluate().power_total
         assert np.abs(P - oem["power"]).max() <= 1e-9 * np.abs(oem["power"]).max()
+    # measured FRFs: the bushing's receptance H = D⁻¹ as UFF58 records, one node per interface
+    import pyuff
+
+    D = bushing.dynamic_stiffness(a.f_hz)[0]
+    H = np.linalg.inv(D)
+    sets = [pyuff.prepare_58(func_type=4, rsp_node=101 + i // 6, rsp_dir=i % 6 + 1, ref_node=101 + j // 6,
+                             ref_dir=j % 6 + 1, id1=f"H{i}_{j}", ordinate_spec_data_type=8,
+                             orddenom_spec_data_type=13, abscissa_spec_data_type=18, data=H[:, i, j], x=a.f_hz)
+            for i in range(12) for j in range(12)]
+    pyuff.UFF(str(tmp_path / "b1.uff")).write_sets(sets, mode="overwrite")
+    (tmp_path / "nodes.csv").write_text("interface,node\ninner,101\nouter,102\n")
+    out = tmp_path / "uff" / "bushing1.fmu"
+    out.parent.mkdir()
+    assert main(["wrap", str(tmp_path / "b1.uff"), "--agreement", str(tmp_path / "b1.toml"), "--out", str(out),
+                 "--map", str(tmp_path / "nodes.csv")]) == 0, capsys.readouterr().err
+    text = oem["text"].replace('[components.bushing1]\nmodel = "bushing"\nparameters = { inner_radius = 0.012, '
+                               'outer_radius = 0.022, length = 0.060 }', f'[components.bushing1]\nfmu = "{out}"')
+    (d / "b_swapped.toml").write_text(text)
+    with build_system(str(d / "b_swapped.toml"), progress=False) as m:
+        P = m.evaluate().power_total
+    err = np.abs(P - oem["power"]).max() / np.abs(oem["power"]).max()
+    # ASCII UFF58 holds the FRFs to its printed digits (pyuff: 13 significant), and D = H⁻¹ of the stiff
+    # bushing amplifies that rounding: 3e-9 of the power, measured
+    assert err <= 1e-7, err
