@@ -327,6 +327,6 @@ def test_a_bushing_delivered_as_a_table_equals_the_oems_bushing(oem, tmp_path, c
     with build_system(str(d / "b_swapped.toml"), progress=False) as m:
         P = m.evaluate().power_total
     err = np.abs(P - oem["power"]).max() / np.abs(oem["power"]).max()
-    # ASCII UFF58 holds the FRFs to its printed digits (pyuff: 13 significant), and D = H⁻¹ of the stiff
+    # ASCII UFF58 holds the FRFs to its printed digits, and D = H⁻¹ of the stiff
     # bushing amplifies that rounding: 3e-9 of the power, measured
     assert err <= 1e-7, err
