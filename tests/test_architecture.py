@@ -232,3 +232,19 @@ def test_every_data_file_of_the_packages_is_installed():
         if not ok:
             missing.append(f)
     assert not missing, missing
+
+
+def test_every_module_is_named_in_the_architecture_page():
+    """docs/architecture.md names every module of the three packages (a newcomer's map of the tree): a module
+    added without its line there fails here."""
+    doc = open(os.path.join(ROOT, "docs", "architecture.md"), encoding="utf-8").read()
+    missing = []
+    for name, path in _modules().items():
+        parts = name.split(".")
+        if parts[-1] == "__main__" or len(parts) == 1:
+            continue
+        leaf = parts[-1] + ("/" if path.endswith("__init__.py") else ".py")
+        rel = "/".join(parts[1:-1] + [leaf])
+        if f"`{rel}" not in doc and f"`{leaf}`" not in doc and f", `{leaf}" not in doc and f"`{rel}`" not in doc:
+            missing.append(name)
+    assert not missing, f"modules not named in docs/architecture.md: {missing}"

@@ -12,7 +12,7 @@ modes below 2 × f_max. The relative difference over a band B is
     ε_B = sqrt( Σ_{f∈B} (r_method − r_direct)² / Σ_{f∈B} r_direct² ),
 
 bands low (0, 100], mid (100, 600], high (600, 1000] Hz (thesis §4.3.2), sampled on a uniform grid of
-``df`` (1 Hz; ``--quick`` 4 Hz) from df to 1000 Hz. The earlier log/linear grid (40 log-spaced lines
+``df`` (1 Hz; ``--quick`` 4 Hz) from df to 1000 Hz. A log/linear grid (40 log-spaced lines
 over 1–100 Hz, 160 linear over 100–1000 Hz; quick 15 and 40) is evaluated too and its band errors are
 written alongside (``rel_diff_log_grid``), to show how much the ordering depends on where the lines fall.
 
@@ -53,7 +53,7 @@ class StudySettings:
     df : float
         Step of the uniform frequency grid df, 2·df, …, 1000 Hz the band errors are taken on.
     n_low, n_high : int
-        The earlier grid, kept for comparison: log-spaced lines over 1–100 Hz, linear over 100–1000 Hz.
+        A log/linear grid, the sensitivity check: log-spaced lines over 1–100 Hz, linear over 100–1000 Hz.
     mode_factor : float
         Truncated set: inner modes below mode_factor × f_max.
     layout : ``"end"`` or ``"side"``
@@ -76,7 +76,7 @@ class StudySettings:
 
     @property
     def log_grid(self) -> np.ndarray:
-        """The earlier log/linear grid."""
+        """The log/linear grid of the sensitivity check."""
         return np.unique(np.r_[np.geomspace(1.0, 100.0, self.n_low), np.linspace(100.0, F_MAX, self.n_high)])
 
     @property
