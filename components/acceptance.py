@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import checks
-from .contract import DOF_NAMES
+from .contract import DOF_NAMES, valid_range
 from .errors import InputError, UCIError
 
 
@@ -75,7 +75,7 @@ def check_part(part, agreement, reference=None, table_lines=None) -> Acceptance:
     ``table_lines``: the frequency lines of a tabulated part (its resolution is checked). The part is
     evaluated only where the earlier checks allow (matching interfaces, covered range)."""
     a = agreement
-    acc = Acceptance(getattr(part, "name", "part"), a.id)
+    acc = Acceptance(part.name, a.id)
     tol = a.accuracy
     # 1. interfaces, by name
     agreed = {i["name"]: i for i in a.interfaces}
@@ -121,7 +121,7 @@ def check_part(part, agreement, reference=None, table_lines=None) -> Acceptance:
             else:
                 detail = f"table lines {t[0]:g}–{t[-1]:g} Hz, at most {worst:g} Hz apart (agreed step {a.frequencies[2]:g} Hz)"
     else:
-        vlo, vhi = part.valid_range_hz if hasattr(part, "valid_range_hz") else (0.0, float("inf"))
+        vlo, vhi = valid_range(part)
         if vlo > lo or vhi < hi:
             cover_ok, detail = False, (f"valid over {vlo:g}–{vhi:g} Hz, short of the agreed {lo:g}–{hi:g} Hz "
                                        "(a reduction truncated below the agreed range)")
@@ -167,7 +167,7 @@ def check_part(part, agreement, reference=None, table_lines=None) -> Acceptance:
         if table_lines is not None:
             zero_ok = float(np.asarray(table_lines)[0]) <= 0.0
         else:
-            zero_ok = (part.valid_range_hz[0] if hasattr(part, "valid_range_hz") else 0.0) <= 0.0
+            zero_ok = valid_range(part)[0] <= 0.0
         if not zero_ok:
             acc.add("rigid body", None, "not checked: the part is not defined at 0 Hz (the comparison with the "
                                         "OEM's model covers swapped DOFs then)")
@@ -198,7 +198,7 @@ def check_part(part, agreement, reference=None, table_lines=None) -> Acceptance:
     else:
         ref_have = {i.name: i for i in reference.interfaces}
         if set(ref_have) != set(agreed):
-            raise InputError(f"the reference {getattr(reference, 'source', '') or reference.name!r} has interfaces "
+            raise InputError(f"the reference {reference.name!r} has interfaces "
                              f"{sorted(ref_have)}, the agreement {sorted(agreed)}")
         ro = [k for name in agreed for k in range(ref_have[name].start, ref_have[name].start + 6)]
         R = reference.dynamic_stiffness(f)[0][:, ro][:, :, ro]

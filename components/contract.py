@@ -155,6 +155,64 @@ class Component(Protocol):
         """Release what the component holds (worker processes, FMU instances); a no-op in-process."""
 
 
+
+# -- optional capabilities: declared here, asked with isinstance (never a hasattr probe) -------------------
+
+@runtime_checkable
+class HasValidity(Protocol):
+    """A component that declares the frequency range its D(ω) is valid over (a reduction's truncation, a
+    reduced bushing's validated range, an FMU's frequency_min/max)."""
+
+    @property
+    def valid_range_hz(self) -> tuple[float, float]: ...
+
+
+@runtime_checkable
+class HasOutputs(Protocol):
+    """A component that keeps linear outputs y = O q of its motion through the reduction (a body's cabin
+    pressures): ``outputs`` {name: O}, and their FRFs per unit interface motion."""
+
+    outputs: dict
+
+    def output_frf(self, f_hz, output: str) -> np.ndarray: ...
+
+
+@runtime_checkable
+class HasVariants(Protocol):
+    """A component that evaluates many parameter variants on fixed lines faster once prepared (a reduced
+    bushing's rubber: diagonalised once per line)."""
+
+    def prepare_variants(self, f_hz) -> None: ...
+
+    def end_variants(self) -> None: ...
+
+
+@runtime_checkable
+class Recoverable(Protocol):
+    """A reduced component whose inner motion can be recovered from its interface motion (Eq 4.8)."""
+
+    def recover(self, f_hz: float, q_b: np.ndarray, load: str | None = None) -> np.ndarray: ...
+
+
+@runtime_checkable
+class Tabulated(Protocol):
+    """A component given on frequency lines of its own (a D(ω) table): ``f_table`` [Hz]."""
+
+    f_table: np.ndarray
+
+
+def valid_range(component) -> tuple[float, float]:
+    """The range [Hz] ``component`` declares itself valid over; (0, ∞) when it declares none."""
+    if isinstance(component, HasValidity):
+        lo, hi = component.valid_range_hz
+        return float(lo), float(hi)
+    return 0.0, float("inf")
+
+
+def outputs_of(component) -> dict:
+    """The outputs a component keeps ({} for one without)."""
+    return component.outputs if isinstance(component, HasOutputs) else {}
+
 # -- names of complex interface quantities: FMU variables and table columns share them -----------------
 
 def complex_names(symbol: str, n: int, matrix: bool) -> tuple[list[str], list[str]]:

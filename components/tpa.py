@@ -146,7 +146,7 @@ class NoiseTransferFunctions:
 
     def check_receiver(self, interfaces, receiver: str) -> None:
         """The table's interfaces must be the receiver's, in any order, and all of them."""
-        names = [i.name if hasattr(i, "name") else str(i) for i in interfaces]
+        names = [i if isinstance(i, str) else i.name for i in interfaces]  # names or Interfaces
         missing, extra = sorted(set(names) - set(self.interfaces)), sorted(set(self.interfaces) - set(names))
         if missing or extra:
             raise InputError(f"{self.source or 'NTF table'}: its interfaces {self.interfaces} do not match the "
@@ -169,7 +169,7 @@ class NoiseTransferFunctions:
             w = ((np.clip(f, lo, hi) - self.f_hz[k]) / (self.f_hz[k + 1] - self.f_hz[k]))[:, None, None]
             H = (1 - w) * self.H[k] + w * self.H[k + 1]
         if interfaces is not None:
-            names = [i.name if hasattr(i, "name") else str(i) for i in interfaces]
+            names = [i if isinstance(i, str) else i.name for i in interfaces]  # names or Interfaces
             cols = np.concatenate([6 * self.interfaces.index(n) + np.arange(6) for n in names])
             H = H[:, :, cols]
         return H

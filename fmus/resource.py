@@ -65,10 +65,8 @@ def records(component) -> tuple[dict, list]:
            "tunable_values": np.array(list(tunables.values()), float), "f_range": np.array(f_range, float)}
     if isinstance(c, ReducedModel):
         rec["kind"] = "reduced"
-        base = c.__dict__.get("_base_Se")  # the unscaled damping blocks when loss_scale ≠ 1 was set
         arrays = {k: getattr(c, k) for k in REDUCED_ARRAYS}
-        if base is not None:
-            arrays["Se_bb"], arrays["Se_bi"], arrays["Se_ii"] = base
+        arrays["Se_bb"], arrays["Se_bi"], arrays["Se_ii"] = c.base_damping()  # the FMU applies its loss_scale
         rec.update(arrays)
         L = np.array([c.loads[k] for k in loads], complex).reshape(len(loads), n + c.n_modes)
         rec["loads"] = L.real.copy()

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from components.contract import HasValidity, outputs_of, valid_range
 from components.coupling import PLACEMENT_PARAMS, Condensed, Coupling, Response, path_names
 from components.errors import InputError, ModelError
 
@@ -156,10 +157,9 @@ class System:
         component and both ranges, or an error when the system is ``strict``."""
         f0, f1 = float(self.f_hz.min()), float(self.f_hz.max())
         for name, comp in self.components.items():
-            vr = getattr(comp, "valid_range_hz", None)
-            if vr is None:
+            if not isinstance(comp, HasValidity):
                 continue
-            lo, hi = float(vr[0]), float(vr[1])
+            lo, hi = valid_range(comp)
             if f1 > hi * (1 + 1e-9) or f0 < lo * (1 - 1e-9) - 1e-12:
                 self._flag(f"component {name!r} ({self.spec.components[name].source}) is declared valid over "
                            f"{lo:g}–{hi:g} Hz; the system asks for {f0:g}–{f1:g} Hz",
@@ -225,7 +225,7 @@ class System:
         tunables = {p: v for p, v in values.items() if p not in PLACEMENT_PARAMS}
         if tunables:
             source = self.__dict__.get("_ntf_model") if comp == self.spec.receiver else None
-            if source is not None and (not source.kind or not getattr(c, "outputs", None)):
+            if source is not None and (not source.kind or not outputs_of(c)):
                 raise InputError(f"component {comp!r}: its NTFs come from its acoustic model (ntf = \"model\"), "
                                  "which its FMU does not carry" + (" (the archive holds them as a table for the "
                                  "parameters it was exported with)" if not source.kind else "")

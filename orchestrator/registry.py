@@ -6,6 +6,7 @@ cache (:mod:`orchestrator.cache`). :func:`shipped_parts` names the parts ``uci b
 """
 from __future__ import annotations
 
+from components.contract import outputs_of
 from components.errors import InputError
 from components.parts import BUILTIN
 from components.parts.base import take
@@ -127,7 +128,7 @@ def model_ntf(spec, components: dict) -> None:
         return
     module = BUILTIN[c.ntf.kind]
     comp = components.get(spec.receiver)
-    if not getattr(comp, "outputs", None):
+    if not outputs_of(comp):
         comp = make_builtin(c.ntf.kind, c.ntf.parameters, spec.receiver)
     ntf = module.noise_transfer_functions(comp, c.ntf.parameters, spec.frequencies, spec.receiver)
     c.ntf = ntf.select(c.ntf.targets) if c.ntf.targets else ntf

@@ -16,7 +16,7 @@ import tempfile
 
 import numpy as np
 
-from components.contract import DOF_NAMES
+from components.contract import DOF_NAMES, Tabulated, valid_range
 from components.errors import InputError, UCIError
 
 from .io import all_or_nothing, prepare_output_folder, save_figure, write_csv
@@ -59,7 +59,7 @@ def export_agreement(system: str, component: str, out: str, reference: bool = Fa
     comp = make_component(spec.components[component])
     try:
         try:  # free or grounded, from the OEM's own D(0) (a part not defined at 0 Hz: taken as free)
-            D0 = comp.dynamic_stiffness([0.0])[0][0] if getattr(comp, "valid_range_hz", (0.0,))[0] <= 0 else None
+            D0 = comp.dynamic_stiffness([0.0])[0][0] if valid_range(comp)[0] <= 0 else None
         except InputError:
             D0 = None
         grounded = D0 is not None and not checks.rigid_body(D0, comp.interfaces).passed
@@ -287,7 +287,7 @@ def _open_part(path: str, agreement):
         from components.formats import read_component
 
         comp = read_component(path)
-        return comp, ext[1:], getattr(comp, "f_table", None)
+        return comp, ext[1:], comp.f_table if isinstance(comp, Tabulated) else None
     if ext == ".csv":
         if agreement is None:
             raise InputError(f"{path}: a CSV table names no interfaces; check it with --agreement FILE.toml")
@@ -367,7 +367,7 @@ def _own_agreement(part, table_lines):
         lo, hi = float(table_lines[0]), float(table_lines[-1])
         step = float(np.diff(table_lines).max())
     else:
-        lo, hi = getattr(part, "valid_range_hz", (0.0, float("inf")))
+        lo, hi = valid_range(part)
         lo = max(lo, 1.0)
         hi = min(hi, lo + 999.0)
         step = 1.0

@@ -20,6 +20,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
+from components.contract import HasVariants
 from components.coupling import PLACEMENT_PARAMS, path_names
 from components.errors import InputError
 
@@ -91,7 +92,7 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
     before = {c: model.components[c].tunable_parameters() for c in tuned}
     dof, pressure = [], []
     condensed = {}  # the rest of the system condensed onto the DOFs of the components a point changes
-    fast = [c for c in before if hasattr(model.components[c], "prepare_variants")]
+    fast = [c for c in before if isinstance(model.components[c], HasVariants)]
     try:
         for c in fast:  # e.g. a reduced bushing whose rubber varies: diagonalised once per line
             model.components[c].prepare_variants(model.f_hz)

@@ -248,3 +248,25 @@ def test_every_module_is_named_in_the_architecture_page():
         if f"`{rel}" not in doc and f"`{leaf}`" not in doc and f", `{leaf}" not in doc and f"`{rel}`" not in doc:
             missing.append(name)
     assert not missing, f"modules not named in docs/architecture.md: {missing}"
+
+
+def test_no_capability_is_found_by_probing():
+    """Optional capabilities are declared protocols in components.contract (HasValidity, HasOutputs,
+    HasVariants, Recoverable, Tabulated), asked with isinstance: no hasattr/getattr probe of a member of the
+    contract or of these protocols anywhere in the three packages."""
+    from components import contract
+
+    members = set()
+    for proto in (contract.Component, contract.HasValidity, contract.HasOutputs, contract.HasVariants,
+                  contract.Recoverable, contract.Tabulated):
+        members |= {m for m in dir(proto) if not m.startswith("_")} | set(getattr(proto, "__annotations__", {}))
+    probes = []
+    for name, path in _modules().items():
+        if not path.endswith(".py"):
+            continue
+        tree = ast.parse(open(path, encoding="utf-8").read())
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in ("hasattr", "getattr")
+                    and len(node.args) >= 2 and isinstance(node.args[1], ast.Constant) and node.args[1].value in members):
+                probes.append(f"{name}:{node.lineno} {node.func.id}(…, {node.args[1].value!r})")
+    assert not probes, f"capability probes (declare a protocol in components.contract instead): {probes}"

@@ -381,7 +381,7 @@ def test_shear_modulus_variants_equal_the_direct_solve(fe_and_reduced):
     f = np.r_[0.0, np.linspace(1.0, 2000.0, 80)]
     direct = rb.dynamic_stiffness(f)[0]
     rb.prepare_variants(f)
-    assert "_spectral" in rb.__dict__  # in use: it passed its own check against the direct solve
+    assert rb._spectral is not None  # in use: it passed its own check against the direct solve
     rng = np.random.default_rng(11)
     worst = 0.0
     try:
@@ -407,7 +407,7 @@ def test_shear_modulus_variants_equal_the_direct_solve(fe_and_reduced):
         rb.set_parameters({"rubber.G0": 5 * p0["rubber.G0"], "rubber.Ginf": 5 * p0["rubber.Ginf"]})
         with pytest.raises(InputError, match="validated"):
             rb.dynamic_stiffness(f)
-        assert "_spectral" not in pickle.loads(pickle.dumps(rb)).__dict__
+        assert pickle.loads(pickle.dumps(rb))._spectral is None  # a pickled copy carries no spectra
     finally:
         rb.end_variants()
         rb.set_parameters(p0)

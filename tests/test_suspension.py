@@ -247,7 +247,7 @@ def test_rubber_variants_equal_direct_evaluation(model):
     D_before = {b: model.components[b].dynamic_stiffness(model.f_hz)[0] for b in ("bushing1", "bushing2")}
     for b in D_before:  # the parametric path is the one in use here (it passed its own check)
         model.components[b].prepare_variants(model.f_hz)
-        assert "_spectral" in model.components[b].__dict__
+        assert model.components[b]._spectral is not None
         model.components[b].end_variants()
     p0 = {b: model.components[b].tunable_parameters() for b in ("bushing1", "bushing2")}
     rng = np.random.default_rng(5)

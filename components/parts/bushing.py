@@ -202,11 +202,12 @@ class Bushing:
         self.interfaces = uci_interfaces([{"name": k, "ref_point": [0.0, 0.0, 0.0]} for k in INTERFACES])
         self._E = {k: _selection(k) for k in _MAPS}
         self.loss_scale = 1.0
+        self._memo = None  # (key, the last D(ω) grid)
         self.set_material(material or default_rubber())
 
     def __getstate__(self):
         state = dict(self.__dict__)
-        state.pop("_memo", None)
+        state["_memo"] = None
         return state
 
     # -- material -------------------------------------------------------------------------------
@@ -214,7 +215,7 @@ class Bushing:
         if not isinstance(material, Rubber):
             raise InputError(f"bushing {self.name!r}: material must be a components.fe.rubber model, got {material!r}")
         self.material = material
-        self.__dict__.pop("_memo", None)
+        self._memo = None
 
     @property
     def mass(self) -> float:
@@ -262,7 +263,7 @@ class Bushing:
         check_load_case(self, load)
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
         key = (f_hz.tobytes(), json.dumps(self.material.parameters()), self.loss_scale)
-        memo = self.__dict__.get("_memo")
+        memo = self._memo
         if memo is not None and memo[0] == key:
             return memo[1]
         self.material.shear_modulus(f_hz)  # a table that does not cover the grid fails before any solve
@@ -275,7 +276,7 @@ class Bushing:
         for k in it:
             D[k] = self.condense(f_hz[k])[0]
         out = (D, np.zeros((len(f_hz), 12), complex))
-        self.__dict__["_memo"] = (key, out)
+        self._memo = (key, out)
         return out
 
     def terms(self, f_hz) -> dict[str, np.ndarray]:

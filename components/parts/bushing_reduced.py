@@ -74,6 +74,8 @@ class ReducedBushing:
         self.validation_error = float(validation_error)
         self.loss_scale = float(loss_scale)
         self.material = material
+        self._memo = None  # (key, the last D(ω) grid)
+        self._spectral = self._spectral_kept = None  # the lines' spectra while variants run, and kept after
 
     # -- the contract ---------------------------------------------------------------------------
     n_dofs = 12
@@ -91,12 +93,12 @@ class ReducedBushing:
         check_load_case(self, load)
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
         key = (f_hz.tobytes(), json.dumps(self.material.parameters()), self.loss_scale)
-        memo = self.__dict__.get("_memo")
+        memo = self._memo
         if memo is not None and memo[0] == key:
             return memo[1]
         G = self.shear_modulus(f_hz)
         K, rho = self.material.bulk_modulus, self.material.rho
-        spectral = self.__dict__.get("_spectral")
+        spectral = self._spectral
         if spectral is not None and spectral.matches(f_hz, K, rho):
             self._check_lines(G, K, rho, f_hz)
             D = spectral.stiffness(G, lambda k: evaluation.bushing_line(G[k], K, rho, f_hz[k], self.harmonics))
@@ -106,7 +108,7 @@ class ReducedBushing:
                 self._check_line(G[k], K, rho, f)
                 D[k] = evaluation.bushing_line(G[k], K, rho, f, self.harmonics)
         out = (D, np.zeros((len(f_hz), 12), complex))
-        self.__dict__["_memo"] = (key, out)
+        self._memo = (key, out)
         return out
 
     def _check_line(self, G, K, rho, f):
@@ -136,17 +138,17 @@ class ReducedBushing:
         to the direct solve. :meth:`end_variants` undoes it (the spectra are kept for the next call on the
         same lines, K and ρ)."""
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
-        self.__dict__.pop("_memo", None)
+        self._memo = None
         K, rho = self.material.bulk_modulus, self.material.rho
-        kept = self.__dict__.get("_spectral_kept")  # the same lines, K and ρ again (an optimiser's next
+        kept = self._spectral_kept  # the same lines, K and ρ again (an optimiser's next
         if kept is None or not kept.matches(f_hz, K, rho):  # generation): its spectra and checks stand
             kept = SpectralLines(self.harmonics, K, rho, f_hz)
-        self.__dict__["_spectral"] = self.__dict__["_spectral_kept"] = kept
+        self._spectral = self._spectral_kept = kept
 
     def end_variants(self) -> None:
         """Back to the direct solve per line (what FMUs of this bushing do)."""
-        self.__dict__.pop("_spectral", None)
-        self.__dict__.pop("_memo", None)
+        self._spectral = None
+        self._memo = None
 
     def reference_stiffness(self) -> np.ndarray:
         return np.zeros(12)  # D itself never vanishes: the sleeves are bonded through the rubber
@@ -178,7 +180,7 @@ class ReducedBushing:
         if why is not None:
             raise InputError(f"bushing {self.name!r}: {values} refused: {why}")
         self.material, self.loss_scale = material, float(scale)
-        self.__dict__.pop("_memo", None)
+        self._memo = None
 
     def close(self) -> None:
         pass
@@ -196,9 +198,9 @@ class ReducedBushing:
 
     def __getstate__(self):
         state = dict(self.__dict__)
-        state.pop("_memo", None)
-        state.pop("_spectral", None)
-        state.pop("_spectral_kept", None)
+        state["_memo"] = None
+        state["_spectral"] = None
+        state["_spectral_kept"] = None
         return state
 
     # -- file form ----------------------------------------------------------------------------------

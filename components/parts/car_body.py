@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..acoustics import BoxCavity, wall_coupling, with_cavity
+from ..contract import outputs_of
 from ..errors import InputError
 from ..fe.interfaces import make_interface
 from ..fe.materials import STEEL
@@ -201,7 +202,7 @@ def noise_transfer_functions(component, parameters: dict, f_hz, name: str = "car
     p = take({k: v for k, v in parameters.items() if k in PARAMETERS}, PARAMETERS, where)
     try:
         cabin(design(p["design"]))
-        if OUTPUT not in getattr(component, "outputs", {}):
+        if OUTPUT not in outputs_of(component):
             raise InputError("the body was reduced without its cabin")
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
         if np.any(f_hz <= 0):

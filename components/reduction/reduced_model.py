@@ -69,6 +69,11 @@ class ReducedModel:
     timings: dict = field(default_factory=dict)
     valid_hz: float | None = None
     outputs: dict = field(default_factory=dict)
+    #: the tunable damping factor s: the S^η blocks are s × their values at s = 1 (:meth:`base_damping`)
+    loss_scale: float = field(default=1.0, init=False)
+    _base_Se: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    _memo: dict = field(default_factory=dict, init=False, repr=False, compare=False)  # recent D(ω) grids
+    _cmodes: tuple | None = field(default=None, init=False, repr=False, compare=False)  # complex modes, by key
 
     def __post_init__(self):
         self.diagonal = self.Se_ii.ndim == 1
@@ -104,7 +109,7 @@ class ReducedModel:
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
         g = self.load_vector(load)
         key = (f_hz.tobytes(), load)
-        memo = self.__dict__.setdefault("_memo", {})
+        memo = self._memo
         if key in memo:
             return memo[key]
         nb = self.n_dofs
@@ -125,7 +130,13 @@ class ReducedModel:
         return np.abs(np.diag(self.S_bb)) + w1 * np.abs(np.diag(self.W_bb))
 
     def tunable_parameters(self) -> dict[str, float]:
-        return {"loss_scale": self.__dict__.get("_loss_scale", 1.0)}
+        return {"loss_scale": self.loss_scale}
+
+    def base_damping(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(S^η_ΣΣ, S^η_ΣΛ, S^η_ΛΛ) at loss_scale 1: what an FMU of the component carries."""
+        if self._base_Se is not None:
+            return self._base_Se
+        return self.Se_bb, self.Se_bi, self.Se_ii
 
     def set_parameters(self, values: dict) -> None:
         """``loss_scale`` s ≥ 0 multiplies the damping: S_η blocks = s × their values at s = 1."""
@@ -135,11 +146,12 @@ class ReducedModel:
             v = number(v, f"component {self.name!r}: parameter loss_scale")
             if not v >= 0:
                 raise InputError(f"component {self.name!r}: loss_scale={v} must be ≥ 0 (a negative one is active)")
-            base = self.__dict__.setdefault("_base_Se", (self.Se_bb.copy(), self.Se_bi.copy(), self.Se_ii.copy()))
-            if v != self.__dict__.get("_loss_scale", 1.0):
-                self.Se_bb, self.Se_bi, self.Se_ii = (v * x for x in base)
-                self.__dict__.pop("_memo", None)
-                self._loss_scale = v
+            if self._base_Se is None:
+                self._base_Se = (self.Se_bb.copy(), self.Se_bi.copy(), self.Se_ii.copy())
+            if v != self.loss_scale:
+                self.Se_bb, self.Se_bi, self.Se_ii = (v * x for x in self._base_Se)
+                self._memo = {}
+                self.loss_scale = v
 
     def close(self) -> None:
         pass
@@ -183,7 +195,7 @@ class ReducedModel:
         if self.diagonal or self.n_modes < COMPLEX_MODES_MIN:
             return None
         key = (self.Se_ii.ctypes.data, self.Se_bi.ctypes.data)
-        hit = self.__dict__.get("_cmodes")
+        hit = self._cmodes
         if hit is not None and hit[0] == key:
             return hit[1]
         import scipy.linalg as sla
