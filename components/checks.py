@@ -110,3 +110,54 @@ def passivity(D: np.ndarray, tol: float = 1e-9) -> CheckResult:
     """−min eig(Im D) / max |eig(Re D, Im D)| over frequencies (should be ≤ tol)."""
     worst = max(0.0, float(activity_per_line(D).max()))
     return CheckResult("passivity", bool(worst <= tol), worst, tol, "Im D has a negative eigenvalue: the component is active")
+
+
+# -- the data checks every route into a system gets ----------------------------------------------------------
+#: the tolerance of a system's reciprocity and passivity checks of each component's D(ω)
+DATA_TOL = 1e-6
+
+
+def check_finite(where: str, f_hz, D, T) -> None:
+    """Refuse non-finite D or T, naming ``where`` and the first frequency."""
+    from .errors import InputError
+
+    f_hz = np.atleast_1d(f_hz)
+    for label, X in (("D", D), ("T", T)):
+        if not np.all(np.isfinite(X)):
+            k = int(np.flatnonzero(~np.isfinite(X.reshape(len(f_hz), -1)).all(axis=1))[0])
+            raise InputError(f"{where}: non-finite {label} at {f_hz[k]:g} Hz")
+
+
+def suspicious_data(where: str, f_hz, D, tol: float = DATA_TOL) -> list[str]:
+    """What is wrong with a component's D(ω) on lines ``f_hz`` without being impossible: not reciprocal
+    (D ≠ Dᵀ) or active (Im D has a negative eigenvalue at ω > 0) beyond ``tol`` — one message per rule,
+    naming ``where``, the count of lines and the worst. The cheap passivity proof
+    (:func:`passive_within`) runs first."""
+    f_hz = np.atleast_1d(f_hz)
+    pos = f_hz > 0
+    active = (np.zeros(len(f_hz)) if passive_within(D[pos], tol)
+              else np.where(pos, activity_per_line(D), 0.0))
+    out = []
+    for what, values in (("not reciprocal (D ≠ Dᵀ)", asymmetry_per_line(D)),
+                         ("active (Im D has a negative eigenvalue)", active)):
+        bad = values > tol
+        if bad.any():
+            k = int(np.argmax(values))
+            out.append(f"{where}: D(ω) is {what} at {int(bad.sum())} of {len(values)} lines, worst "
+                       f"{values[k]:.3g} at {f_hz[k]:g} Hz")
+    return out
+
+
+def outside_validity(where: str, valid, f_hz) -> str | None:
+    """A message when lines ``f_hz`` leave the declared validity ``valid`` = (lo, hi) [Hz], else None."""
+    lo, hi = float(valid[0]), float(valid[1])
+    f0, f1 = float(np.min(f_hz)), float(np.max(f_hz))
+    if f1 > hi * (1 + 1e-9) or f0 < lo * (1 - 1e-9) - 1e-12:
+        return f"{where} is declared valid over {lo:g}–{hi:g} Hz; the system asks for {f0:g}–{f1:g} Hz"
+    return None
+
+
+def undamped(Ds, f_hz) -> bool:
+    """True when no D of ``Ds`` dissipates (Im D = 0 at every line above 0 Hz)."""
+    pos = np.atleast_1d(f_hz) > 0
+    return bool(pos.any() and all(not np.any(D[pos].imag) for D in Ds))

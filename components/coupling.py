@@ -354,12 +354,25 @@ class Coupling:
 
     def solve(self, parts: dict, f_hz, check: bool = True) -> np.ndarray:
         """U (n_f, n, n_loads) of the assembled ``parts`` (see :meth:`assemble`)."""
-        f_hz = np.atleast_1d(np.asarray(f_hz, float))
         Dg, rhs = self.assemble(parts)
+        return self._solve(Dg, rhs, f_hz, check)
+
+    def unit_response(self, parts: dict, dofs, f_hz, check: bool = True) -> np.ndarray:
+        """U (n_f, n, k) of the assembled ``parts`` (their D′ only) under a unit force or moment at each of
+        the global DOFs ``dofs``: the receptance columns of those DOFs."""
+        Dg, _ = self.assemble(parts)
+        dofs = np.asarray(dofs, int)
+        B = np.zeros((Dg.shape[0], Dg.shape[1], len(dofs)), complex)
+        B[:, dofs, np.arange(len(dofs))] = 1.0
+        return self._solve(Dg, B, f_hz, check)
+
+    def _solve(self, Dg, B, f_hz, check: bool) -> np.ndarray:
+        """Dg⁻¹ B, line by line, with the one singularity rule (:meth:`check_regular`) and message."""
+        f_hz = np.atleast_1d(np.asarray(f_hz, float))
         if check:
             self.check_regular(Dg, f_hz)
         try:
-            U = np.linalg.solve(Dg, rhs)
+            U = np.linalg.solve(Dg, B)
         except np.linalg.LinAlgError:
             raise ModelError(f"{self.where}the global dynamic stiffness is singular at some frequency in "
                              f"{f_hz.min():g}–{f_hz.max():g} Hz: an undamped resonance of the coupled structure "

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from components.contract import HasValidity, outputs_of, valid_range
-from components.coupling import PLACEMENT_PARAMS, Condensed, Coupling, Response, path_names
-from components.errors import InputError, ModelError
+from components import checks
+from components.coupling import PLACEMENT_PARAMS, Coupling, Response, path_names
+from components.errors import InputError
 
 from .system import SystemSpec, load_system
 
@@ -85,42 +86,52 @@ class SystemResult:
 
 
 class System:
-    """The components of a :class:`SystemSpec` with cached frequency data."""
+    """The components of a :class:`SystemSpec` with cached frequency data: build it (:func:`build_system`),
+    tune it (:meth:`set_parameter`, :meth:`set_parameters`), :meth:`evaluate` it, :meth:`close` it.
 
-    def __init__(self, spec: SystemSpec, components: dict, f_hz=None):
+    Many variants of a few components: :class:`orchestrator.variants.Variants`; the system as a TPA test
+    rig: :mod:`orchestrator.insitu`; the data checks every route gets: :mod:`components.checks`."""
+
+    def __init__(self, spec: SystemSpec, components: dict, f_hz=None, ntf_model=None):
         self.spec = spec
         self.components = components
         self.f_hz = np.asarray(spec.frequencies if f_hz is None else f_hz, float)
         self.placements = {n: c.placement for n, c in spec.components.items()}
+        #: where the receiver's NTFs come from when they follow its parameters (its acoustic model), or an
+        #: archive's table frozen at export; None: a table of the system file, or no NTFs
+        self.ntf_model = ntf_model
+        self._local: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # D, T per component, its own axes
+        self._parts: dict = {}  # D′, T′ per component in global axes, with the angles and arrays they are of
+        self._ntf_lines = None  # (table, lines, H) of the last interpolation
         for ld in spec.loads:
             comp = components[ld.component]
             if ld.case not in comp.load_cases:
                 raise InputError(f"{spec.path}: load {ld.name!r}: component {ld.component!r} has no load case "
                                  f"{ld.case!r} (it has {sorted(comp.load_cases) or 'none'})")
-        self._check_validity()
+        for name, comp in components.items():  # lines outside a component's declared validity
+            if isinstance(comp, HasValidity):
+                msg = checks.outside_validity(f"component {name!r} ({spec.components[name].source})",
+                                              valid_range(comp), self.f_hz)
+                if msg:
+                    self._flag(msg, ": results outside that range are not trustworthy (re-reduce the component "
+                                    "with a higher freq_limit)")
         self.ntf = spec.components[spec.receiver].ntf
         if self.ntf is not None:
             self.ntf.check_receiver(components[spec.receiver].interfaces, spec.receiver)
             self.ntf.at(self.f_hz)  # a table that does not cover the frequencies fails before any solve
-        self.coupling = self._coupling()
-        self._local: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self.coupling = self.coupling_now()
         self.refresh()
-        self._check_damping()
-
-    def _check_damping(self) -> None:
-        """A system in which no component dissipates takes no power into its receiver, and a line on one of
-        its resonances is singular: a warning (the result is exact, but rarely what was meant)."""
-        pos = self.f_hz > 0
-        if pos.any() and all(not np.any(D[pos].imag) for D, _ in self._local.values()):
+        if checks.undamped([D for D, _ in self._local.values()], self.f_hz):
             import warnings
 
             from components.errors import UCIWarning
 
-            warnings.warn(f"{self.spec.path}: no component has damping (Im D = 0 at every line): the power into "
-                          f"{self.spec.receiver!r} is zero and a line on a resonance is singular; give a loss factor",
+            warnings.warn(f"{spec.path}: no component has damping (Im D = 0 at every line): the power into "
+                          f"{spec.receiver!r} is zero and a line on a resonance is singular; give a loss factor",
                           UCIWarning, stacklevel=2)
 
-    def _coupling(self) -> Coupling:
+    def coupling_now(self) -> Coupling:
+        """The coupling at the present placements."""
         return Coupling(self.components, self.spec.connections, self.placements, where=self.spec.path)
 
     @property
@@ -129,7 +140,10 @@ class System:
 
     # -- cached component data ---------------------------------------------------------------------
     def refresh(self, names=None) -> None:
-        """(Re)compute D(ω) and T(ω) (per load) of the given components (default: all)."""
+        """(Re)compute D(ω) and T(ω) (per load) of the given components (default: all), and check them: every
+        route into a component (built-in, FMU, file, table) gets the same checks — finite (an error),
+        reciprocal and passive to :data:`components.checks.DATA_TOL` (a warning, or an error when the system
+        is ``strict``: ``strict = true`` in the system file, ``--strict``)."""
         from fmus.workers import fetch_all
 
         names = list(self.components) if names is None else list(names)
@@ -148,23 +162,16 @@ class System:
                 if ld.component == n:
                     key = (n, None) if (n, ld.name) not in got else (n, ld.name)
                     T[:, :, li] = got[key][1] * ld.factor(f)[:, None]
-            self._check(n, D, T)
+            where = f"component {n!r} ({self.spec.components[n].source})"
+            checks.check_finite(where, f, D, T)
+            for msg in checks.suspicious_data(where, f, D):
+                self._flag(msg, "; results may be wrong (strict = true in the system file or --strict makes "
+                                "this an error)")
             self._local[n] = (D, T)
 
-    def _check_validity(self) -> None:
-        """Frequencies outside a component's declared validity (a reduction's kept modes reach 1.5 × its
-        limit, a reduced bushing's validated range, an FMU's frequency_min/max): a warning naming the
-        component and both ranges, or an error when the system is ``strict``."""
-        f0, f1 = float(self.f_hz.min()), float(self.f_hz.max())
-        for name, comp in self.components.items():
-            if not isinstance(comp, HasValidity):
-                continue
-            lo, hi = valid_range(comp)
-            if f1 > hi * (1 + 1e-9) or f0 < lo * (1 - 1e-9) - 1e-12:
-                self._flag(f"component {name!r} ({self.spec.components[name].source}) is declared valid over "
-                           f"{lo:g}–{hi:g} Hz; the system asks for {f0:g}–{f1:g} Hz",
-                           ": results outside that range are not trustworthy (re-reduce the component with a "
-                           "higher freq_limit)")
+    def local(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(D, T) of component ``name`` on the system's lines, in its own axes (T per load)."""
+        return self._local[name]
 
     def _flag(self, msg: str, consequence: str) -> None:
         """A suspicious input: an :class:`InputError` when the system is ``strict``, else a UCIWarning."""
@@ -175,33 +182,6 @@ class System:
         from components.errors import UCIWarning
 
         warnings.warn(msg + consequence, UCIWarning, stacklevel=3)
-
-    def _check(self, name, D, T):
-        """Every route into a component (built-in, FMU, file, table) gets the same checks of its data: finite
-        (an error), reciprocal (D = Dᵀ) and passive (Im D ⪰ 0 for ω > 0) to 1e-6 — a warning, or an error
-        when the system is ``strict`` (system file ``strict = true``, ``--strict``)."""
-        self._check_finite(name, D, T)
-        from components import checks
-
-        src = self.spec.components[name].source
-        pos = self.f_hz > 0
-        active = (np.zeros(len(self.f_hz)) if checks.passive_within(D[pos], 1e-6)  # the cheap proof first
-                  else np.where(pos, checks.activity_per_line(D), 0.0))
-        for what, values in (("not reciprocal (D ≠ Dᵀ)", checks.asymmetry_per_line(D)),
-                             ("active (Im D has a negative eigenvalue)", active)):
-            bad = values > 1e-6
-            if bad.any():
-                k = int(np.argmax(values))
-                self._flag(f"component {name!r} ({src}): D(ω) is {what} at {int(bad.sum())} of {len(values)} "
-                           f"lines, worst {values[k]:.3g} at {self.f_hz[k]:g} Hz",
-                           "; results may be wrong (strict = true in the system file or --strict makes this an error)")
-
-    def _check_finite(self, name, D, T):
-        for label, X in (("D", D), ("T", T)):
-            if not np.all(np.isfinite(X)):
-                k = int(np.flatnonzero(~np.isfinite(X.reshape(len(self.f_hz), -1)).all(axis=1))[0])
-                raise InputError(f"component {name!r} ({self.spec.components[name].source}): non-finite {label} "
-                                 f"at {self.f_hz[k]:g} Hz")
 
     def set_parameter(self, comp: str, param: str, value: float) -> None:
         """A placement (x, y, z, angle_x, angle_y, angle_z) or a component parameter."""
@@ -224,7 +204,7 @@ class System:
                 self.placements[comp] = self.placements[comp].with_(p, v, f"component {comp!r}: placement")
         tunables = {p: v for p, v in values.items() if p not in PLACEMENT_PARAMS}
         if tunables:
-            source = self.__dict__.get("_ntf_model") if comp == self.spec.receiver else None
+            source = self.ntf_model if comp == self.spec.receiver else None
             if source is not None and (not source.kind or not outputs_of(c)):
                 raise InputError(f"component {comp!r}: its NTFs come from its acoustic model (ntf = \"model\"), "
                                  "which its FMU does not carry" + (" (the archive holds them as a table for the "
@@ -243,24 +223,22 @@ class System:
     def parts(self, coupling: Coupling) -> dict:
         """Every component's D′, T′ in global axes; a component whose placement and data did not
         change since the last call is not rotated again (a sweep turns one bushing at a time)."""
-        cache = self.__dict__.setdefault("_parts", {})
         out = {}
         for n in self.components:
             D, T = self._local[n]
             ang = tuple(self.placements[n].angles_deg)
-            hit = cache.get(n)
+            hit = self._parts.get(n)
             if hit is None or hit[0] != ang or hit[1] is not D or hit[2] is not T:
-                hit = cache[n] = (ang, D, T, coupling.to_global(n, D, T))
+                hit = self._parts[n] = (ang, D, T, coupling.to_global(n, D, T))
             out[n] = hit[3]
         return out
 
     def __getstate__(self):
         state = dict(self.__dict__)
-        state.pop("_parts", None)
-        state.pop("_ntf_lines", None)
+        state["_parts"], state["_ntf_lines"] = {}, None
         return state
 
-    def _result(self, coupling: Coupling, response: Response) -> SystemResult:
+    def result(self, coupling: Coupling, response: Response) -> SystemResult:
         """The power into the receiver per path and DOF (Eq 5.3) and its NTFs at the lines, of a solved
         ``response``."""
         rec = self.spec.receiver
@@ -275,159 +253,19 @@ class System:
         if self.ntf is None:
             return None
         key = np.asarray(self.f_hz, float).tobytes()
-        hit = self.__dict__.get("_ntf_lines")
+        hit = self._ntf_lines
         if hit is None or hit[0] is not self.ntf or hit[1] != key:
             H = self.ntf.at(self.f_hz, self.components[self.spec.receiver].interfaces)
             hit = self._ntf_lines = (self.ntf, key, H)
         return hit[2]
 
-    def _unit_solve(self, coupling: Coupling, parts: dict, dofs) -> np.ndarray:
-        """U (n_f, n, k) of the assembled ``parts`` under a unit force at each of the global ``dofs``."""
-        Dg, _ = coupling.assemble(parts)
-        B = np.zeros((Dg.shape[0], Dg.shape[1], len(dofs)), complex)
-        B[:, dofs, np.arange(len(dofs))] = 1.0
-        return _solve(coupling, Dg, B, self.f_hz)
-
     def evaluate(self, check: bool = True) -> SystemResult:
         """Solve the system as it is placed and tuned now (many variants of a few components:
-        :meth:`condense` and :meth:`evaluate_moves`)."""
-        coupling = self.coupling = self._coupling()  # placements may have moved
+        :class:`orchestrator.variants.Variants`)."""
+        coupling = self.coupling = self.coupling_now()  # placements may have moved
         parts = self.parts(coupling)
         U = coupling.solve(parts, self.f_hz, check=check)
-        return self._result(coupling, Response(coupling, self.f_hz, [ld.name for ld in self.spec.loads], U, parts))
-
-    def evaluate_moves(self, condensed: Condensed, moves: list[dict]) -> tuple[np.ndarray, np.ndarray | None]:
-        """The results of :meth:`evaluate` for many placements of ``condensed``'s changing components, the
-        rest of the system as it is now: ``moves`` [{component: Placement}] → the power into the receiver
-        per path and DOF (P, n_f, n_paths, 6, n_loads) [W] and, with NTFs, the target pressures
-        (P, n_f, n_targets, n_loads) [Pa] (else None). Every move's connections are checked as in
-        :meth:`evaluate`; the model's placements are left alone.
-
-        A move costs the rotation of the changing components, the condensed solve and the receiver's
-        force and motion alone: with the receiver fixed, U_r = G U_c + g (:meth:`Condensed.rows`) and
-        F_r = D′_r U_r + T′_r = (D′_r G) U_c + (D′_r g + T′_r) (Eq 5.1), mapped once per condensation;
-        power ½ Re(F_r · (iω U_r)*) = ½ ω Im(F_r · U_r*) (Eq 5.3)."""
-        stale = self._stale(condensed)
-        if stale:
-            raise ModelError(f"{self.spec.path}: the condensation is stale: fixed component(s) {stale} changed "
-                             "since it was made")
-        rec, cpl = self.spec.receiver, condensed.coupling
-        w = (2 * np.pi * self.f_hz)[:, None, None]
-        fixed_rec = rec not in condensed.changing
-        if fixed_rec:
-            hit = condensed.__dict__.get("_receiver_map")
-            if hit is None:
-                G, g = condensed.rows(cpl.maps[rec])
-                D_r, T_r = self.parts(cpl)[rec]
-                hit = condensed._receiver_map = (np.concatenate([G, D_r @ G], axis=1),
-                                                 np.concatenate([g, D_r @ g + T_r], axis=1))
-            GH, gh = hit  # [U_r; F_r] = [G; D′_r G] U_c + [g; D′_r g + T′_r]
-            nr = GH.shape[1] // 2
-        H_ntf = self.ntf_lines()
-        power, pressure = [], []
-        for mv in moves:
-            c = cpl.moved({n: mv[n] for n in condensed.changing})
-            parts = {n: c.to_global(n, *self._local[n]) for n in condensed.changing}
-            if fixed_rec:
-                UF = GH @ condensed.solve_changing(parts) + gh
-                U_r, F = UF[:, :nr], UF[:, nr:]
-            else:
-                D_r, T_r = parts[rec]
-                U_r = condensed.solve(parts)[:, cpl.maps[rec], :]
-                F = D_r @ U_r + T_r
-            P = 0.5 * w * (F.imag * U_r.real - F.real * U_r.imag)
-            power.append(P.reshape(P.shape[0], -1, 6, P.shape[-1]))
-            if H_ntf is not None:  # the receiver's forces in its own axes, those of its NTFs
-                Tr = c.transform(rec)
-                pressure.append(H_ntf @ (F if Tr is None else Tr @ F))
-        return np.array(power), (np.array(pressure) if H_ntf is not None else None)
-
-    def is_current(self, condensed: Condensed) -> bool:
-        """Whether ``condensed`` was made from the fixed components' present data (the same D, T arrays)
-        and placements."""
-        return not self._stale(condensed)
-
-    def _stale(self, condensed: Condensed) -> list[str]:
-        return sorted(n for n, (D, T, a) in condensed.fixed_state.items()
-                      if not (self._local[n][0] is D and self._local[n][1] is T and _where(self.placements[n]) == a))
-
-    def condense(self, changing) -> Condensed:
-        """The system without ``changing`` condensed onto their global DOFs, at the current placements and
-        parameters of the others (:class:`components.coupling.Condensed`): for many variants of a few
-        components (a sweep of one bushing's angle)."""
-        coupling = self._coupling()
-        parts = self.parts(coupling)
-        fixed = {n: p for n, p in parts.items() if n not in changing}
-        cond = Condensed(coupling, fixed, changing)
-        cond.fixed_state = {n: (*self._local[n], _where(self.placements[n])) for n in fixed}
-        return cond
-
-    # -- blocked forces (component-based TPA) -------------------------------------------------------
-    def _component(self, name: str, what: str):
-        if name not in self.components:
-            raise InputError(f"{what} {name!r} is not a component of {self.spec.name!r} ({', '.join(self.components)})")
-        return self.components[name]
-
-    def dofs(self, ref: str) -> np.ndarray:
-        """Global DOF indices of ``COMPONENT.INTERFACE`` (its six DOFs) or ``COMPONENT.INTERFACE.DOF``
-        (one of ux, uy, uz, rx, ry, rz), global axes."""
-        from components.contract import DOF_NAMES
-
-        comp_name, _, rest = str(ref).partition(".")
-        iface, _, dof = rest.partition(".")
-        comp = self._component(comp_name, "indicator component")
-        match = [i for i in comp.interfaces if i.name == iface]
-        if not match:
-            raise InputError(f"indicator {ref!r}: {comp_name!r} has no interface {iface!r} "
-                             f"({', '.join(i.name for i in comp.interfaces)})")
-        if dof and dof not in DOF_NAMES:
-            raise InputError(f"indicator {ref!r}: DOF {dof!r} is not one of {', '.join(DOF_NAMES)}")
-        i = match[0]
-        idx = self._coupling().maps[comp_name][i.start:i.start + i.size]
-        return idx[[DOF_NAMES.index(dof)]] if dof else idx
-
-    def blocked_forces(self, source: str) -> np.ndarray:
-        """F_bl (n_f, nb, n_loads) of component ``source`` at its interfaces, global axes: the force its
-        operation puts on rigidly held interfaces, −T′ (Eq 5.1 at U = 0) — a property of the source alone."""
-        self._component(source, "source")
-        return -self.parts(self._coupling())[source][1]
-
-    def receptance(self, source: str, indicators) -> np.ndarray:
-        """Y (n_f, m, nb): the assembled system's response at the indicator DOFs (``COMPONENT.INTERFACE``
-        names, six DOFs each) to unit forces at ``source``'s interface DOFs, global axes."""
-        self._component(source, "source")
-        rows = np.concatenate([self.dofs(r) for r in indicators])
-        coupling = self._coupling()
-        return self._unit_solve(coupling, self.parts(coupling), coupling.maps[source])[:, rows, :]
-
-    def unit_force_response(self, point: str) -> tuple[SystemResult, np.ndarray]:
-        """The system under a unit force (or moment) at each DOF of ``point`` (``COMPONENT.INTERFACE`` or
-        one DOF of it), one "load" per DOF, no other load: (result, the DOFs' global indices). Its
-        target pressures are the system's own p/F, its ``U`` at those DOFs the driving-point receptance."""
-        coupling = self.coupling = self._coupling()
-        dofs = self.dofs(point)
-        parts = {n: (D, np.zeros(D.shape[:2] + (len(dofs),), complex)) for n, (D, _) in self.parts(coupling).items()}
-        U = self._unit_solve(coupling, parts, dofs)
-        from components.contract import DOF_NAMES
-
-        names = [f"{point}.{DOF_NAMES[k % 6]}" if point.count(".") == 1 else point for k in range(len(dofs))]
-        return self._result(coupling, Response(coupling, self.f_hz, names, U, parts)), dofs
-
-    def evaluate_blocked(self, source: str, F_bl) -> SystemResult:
-        """The system driven by blocked forces ``F_bl`` (n_f, nb, n_loads; global axes) at ``source``'s
-        interfaces in place of the source's own load: U = Y F_bl. With F_bl = :meth:`blocked_forces` this
-        is :meth:`evaluate`; with a receiver side changed (another body, turned bushings) it is the
-        source's response there — the reason blocked forces exist."""
-        coupling = self.coupling = self._coupling()
-        parts = dict(self.parts(coupling))
-        D, T = parts[source]
-        F_bl = np.asarray(F_bl, complex)
-        if F_bl.shape != T.shape:
-            raise InputError(f"blocked forces of {source!r}: shape {F_bl.shape}, expected {T.shape} (lines, "
-                             "interface DOFs, loads)")
-        parts[source] = (D, -F_bl)
-        U = coupling.solve(parts, self.f_hz)
-        return self._result(coupling, Response(coupling, self.f_hz, [ld.name for ld in self.spec.loads], U, parts))
+        return self.result(coupling, Response(coupling, self.f_hz, [ld.name for ld in self.spec.loads], U, parts))
 
     def close(self):
         for c in self.components.values():
@@ -438,20 +276,6 @@ class System:
 
     def __exit__(self, *exc):
         self.close()
-
-
-def _where(placement) -> tuple:
-    return (*np.asarray(placement.position, float).tolist(), *np.asarray(placement.angles_deg, float).tolist())
-
-
-def _solve(coupling: Coupling, Dg, B, f_hz) -> np.ndarray:
-    """D⁻¹ B for unit loads, with the coupling's one singularity rule and message."""
-    coupling.check_regular(Dg, f_hz)
-    try:
-        return np.linalg.solve(Dg, B)
-    except np.linalg.LinAlgError:
-        raise ModelError(f"{coupling.where}the global dynamic stiffness is singular at some frequency in "
-                         f"{np.min(f_hz):g}–{np.max(f_hz):g} Hz") from None
 
 
 def build_system(system: str, progress: bool = True, fmu_dir: str | None = None, strict: bool = False,
@@ -508,12 +332,9 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
             comps[name] = make_component(c)
         source = spec.components[spec.receiver].ntf
         model_ntf(spec, comps)
-        system = System(spec, comps)
-        if isinstance(source, ModelNTF):
-            system._ntf_model = source  # tabulated again whenever the receiver's parameters change
-        elif spec.ntf_source is not None:
-            system._ntf_model = spec.ntf_source  # an archive's table from a model it does not carry: frozen
-        return system
+        # a model's NTFs are tabulated again whenever the receiver's parameters change; an archive's table
+        # from a model it does not carry is frozen
+        return System(spec, comps, ntf_model=source if isinstance(source, ModelNTF) else spec.ntf_source)
     except BaseException:
         for c in comps.values():
             c.close()

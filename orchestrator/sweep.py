@@ -27,6 +27,7 @@ from components.errors import InputError
 from components.tpa import spl_db
 
 from .io import all_or_nothing, atomic_path, final_path, parse_range
+from .variants import Variants
 
 
 def parse_vary(text: str) -> tuple[str, str, np.ndarray]:
@@ -82,7 +83,7 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
     (n_points, n_f, n_targets, n_loads) complex Pa).
 
     ``condense``: the components a point leaves alone are condensed, once per set of changed components,
-    onto the changed ones' DOFs (:meth:`orchestrator.model.System.condense`); the results equal the full
+    onto the changed ones' DOFs (:class:`orchestrator.variants.Variants`); the results equal the full
     solve's to round-off."""
     unknown = sorted({c for pt in points for (c, _) in pt if c not in model.components})
     if unknown:
@@ -109,11 +110,10 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
                 if model.components[comp].tunable_parameters() != want:
                     model.set_parameters(comp, want)
             if condense and changing and len(changing) < len(model.components):
-                if changing not in condensed or not model.is_current(condensed[changing]):
-                    condensed[changing] = model.condense(changing)
+                if changing not in condensed or not condensed[changing].is_current():
+                    condensed[changing] = Variants(model, changing)
                 run = max(1, _placement_run(points, i, changing))  # a run of moves of the same components
-                power, p = model.evaluate_moves(condensed[changing],
-                                                [_moves(base, points[k], changing) for k in range(i, i + run)])
+                power, p = condensed[changing].evaluate([_moves(base, points[k], changing) for k in range(i, i + run)])
                 dof.extend(power)
                 if p is not None:
                     pressure.extend(p)
@@ -213,7 +213,7 @@ def _key(model, points, chunk_size: int) -> str:
     h.update(json.dumps([model.spec.receiver, [list(c) for c in model.spec.connections],
                          [ld.name for ld in model.spec.loads], int(chunk_size)]).encode())
     for name in sorted(model.components):
-        D, T = model._local[name]
+        D, T = model.local(name)
         pl = model.placements[name]
         h.update(name.encode())
         h.update(np.ascontiguousarray(D).tobytes())

@@ -227,10 +227,12 @@ def test_condensed_re_evaluation_equals_the_full_solve(model):
         for k in full:
             assert _rel(fast[k], full[k]) < 1e-10, k
         assert _rel(fast["power_total"][0], fast["power_total"][4]) == 0  # the body's loss reset between
-        cond = model.condense(["bushing2"])
+        from orchestrator.variants import Variants
+
+        cond = Variants(model, ["bushing2"])
         model.set_parameters("car", {"loss_scale": 0.7})
         with pytest.raises(ModelError, match="stale: fixed component.*car"):
-            model.evaluate_moves(cond, [{"bushing2": model.placements["bushing2"]}])
+            cond.evaluate([{"bushing2": model.placements["bushing2"]}])
     finally:
         model.ntf = None
         model.set_parameters("car", {"loss_scale": 1.0})
@@ -483,7 +485,9 @@ def test_blocked_forces_identified_in_situ_predict_another_assembly(system_file,
     U = m.evaluate().U
     dofs = [f"{c}.{i}.{d}" for c, i in (("car", "mount1"), ("car", "mount2"), ("arm", "eye1"), ("arm", "eye2"))
             for d in DOF_NAMES]
-    rows = np.concatenate([m.dofs(d) for d in dofs])
+    from orchestrator import insitu
+
+    rows = np.concatenate([insitu.dofs(m, d) for d in dofs])
     m.close()
     with h5py.File(tmp_path / "u.h5", "w") as h:
         h["frequency_hz"], h["response_m"] = f, U[:, rows]
@@ -491,7 +495,7 @@ def test_blocked_forces_identified_in_situ_predict_another_assembly(system_file,
     rows, ident = run("measured", "--method", "none", "--responses", str(tmp_path / "u.h5"))
     assert max(abs(float(r["difference_db"])) for r in rows) < 1e-6
     m = build_system(str(tmp_path / "a.toml"), progress=False)  # and measured FRFs: here the model's
-    Y = m.receptance("arm", ["car.mount1", "car.mount2", "arm.eye1", "arm.eye2"])
+    Y = insitu.receptance(m, "arm", ["car.mount1", "car.mount2", "arm.eye1", "arm.eye2"])
     m.close()
     inputs = [f"arm.{i}.{d}" for i in ("eye1", "eye2") for d in DOF_NAMES]
     for name, cols in (("y.h5", inputs), ("y_bad.h5", inputs[::-1])):
@@ -930,18 +934,24 @@ def test_undamped_system_and_single_line_reports(model, tmp_path):
     from components.errors import UCIWarning
     from orchestrator.results import run_system
 
-    saved = dict(model._local)
-    try:
-        import warnings
+    import warnings
+    from dataclasses import replace
 
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", UCIWarning)
-            model._check_damping()  # damped: silent
-        model._local = {n: (D.real.astype(complex), T) for n, (D, T) in saved.items()}
-        with pytest.warns(UCIWarning, match="no component has damping"):
-            model._check_damping()
-    finally:
-        model._local = saved
+    from components.contract import interface_metadata
+    from components.formats.tables import TabulatedComponent
+    from orchestrator.model import System
+
+    def tables(real):  # the model's parts as tables on its lines (the shared fixture is not touched)
+        return {n: TabulatedComponent(n, interface_metadata(c.interfaces), model.f_hz,
+                                      model.local(n)[0].real.astype(complex) if real else model.local(n)[0])
+                for n, c in model.components.items()}
+
+    spec = replace(model.spec, loads=[])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UCIWarning)
+        System(spec, tables(real=False))  # damped: silent
+    with pytest.warns(UCIWarning, match="no component has damping"):
+        System(spec, tables(real=True))
     q = tmp_path / "one.toml"
     q.write_text(COARSE.format(start=120.0).replace("stop = 500.0", "stop = 120.0"))
     lines = run_system(str(q), str(tmp_path / "one"), progress=False)

@@ -21,6 +21,7 @@ import numpy as np
 from components.errors import InputError
 from components.tpa import band_level_db, identify_blocked_forces, relative_error, spl_db
 
+from .. import insitu
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
 from ..plotting import pyplot
 
@@ -68,8 +69,8 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
         if others:
             raise InputError(f"load(s) {others} act on other components than the source {source!r}: the indicator "
                              "responses would carry them, and blocked forces describe one source")
-        rows_i = np.concatenate([model.dofs(r) for r in indicators])
-        rows_v = np.concatenate([model.dofs(r) for r in validate]) if validate else np.zeros(0, int)
+        rows_i = np.concatenate([insitu.dofs(model, r) for r in indicators])
+        rows_v = np.concatenate([insitu.dofs(model, r) for r in validate]) if validate else np.zeros(0, int)
         if np.intersect1d(rows_i, rows_v).size or len(np.unique(rows_i)) < len(rows_i):
             raise InputError("--indicators/--validate: a DOF is given twice (connected interfaces share their DOFs)")
         if transfer is not None:
@@ -84,8 +85,8 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
             _rows(frf, frfs, list(indicators) + list(validate), model, "--frfs", "FRF row")
         prepare_output_folder(out)
         direct = model.evaluate()
-        F_model = model.blocked_forces(source)
-        Yi = (model.receptance(source, indicators) if frf is None
+        F_model = insitu.blocked_forces(model, source)
+        Yi = (insitu.receptance(model, source, indicators) if frf is None
               else _rows(frf, frfs, indicators, model, "--frfs", "FRF row"))
         ui = direct.U[:, rows_i]
         rng = np.random.default_rng(seed)
@@ -102,7 +103,7 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
         ident = identify_blocked_forces(Yi, ui_n, method, reg)
         val = val_plain = None
         if validate:
-            Yv = (model.receptance(source, validate) if frf is None
+            Yv = (insitu.receptance(model, source, validate) if frf is None
                   else _rows(frf, frfs, validate, model, "--frfs", "FRF row"))
             uv = _rows(measured, responses, validate, model) if measured is not None else noisy(direct.U[:, rows_v])
             val = relative_error(Yv, ident.F, uv)
@@ -111,10 +112,10 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
                 val_plain = relative_error(Yv, plain.F, uv)
             except InputError:
                 val_plain = np.full(len(f), np.nan)
-        rows = _assembly_rows(model.spec.name, f, direct, model.evaluate_blocked(source, ident.F))
+        rows = _assembly_rows(model.spec.name, f, direct, insitu.evaluate_blocked(model, source, ident.F))
         if other is not None:
             rows += _assembly_rows(other.spec.name, other.f_hz, other.evaluate(),
-                                   other.evaluate_blocked(source, ident.F))
+                                   insitu.evaluate_blocked(other, source, ident.F))
         write_csv(f"{out}/tpa_transfer.csv", ["assembly", "load", "quantity", "direct", "from_blocked_forces",
                                               "difference_db"], rows)
         header = ["frequency_hz", "condition_number", "rank", "f_bl_error_rel"]

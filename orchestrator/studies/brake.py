@@ -8,6 +8,7 @@ from components import brake
 from components.errors import InputError
 from components.formats.spectra import read_csv_rows, read_spectra
 
+from .. import insitu
 from ..io import all_or_nothing, parse_range, prepare_output_folder, save_figure, write_csv
 from ..plotting import pyplot as _plt
 
@@ -237,13 +238,13 @@ def system_estimate_study(system: str, point: str, out: str, target: str | None 
         t = t or 0
         f = model.f_hz
         brake.band_lines(f, (fmin, fmax), "--fmin/--fmax")
-        if len(model.dofs(point)) != 6:
+        if len(insitu.dofs(model, point)) != 6:
             raise InputError(f"--point {point!r}: give an interface (COMPONENT.INTERFACE), not one DOF")
         if np.any(f <= 0):
             raise InputError(f"{system}: Eq 3.4 divides by accelerations, which vanish at 0 Hz: start the "
                              "frequencies above 0")
         res = model.evaluate()
-        unit, dofs = model.unit_force_response(point)
+        unit, dofs = insitu.unit_force_response(model, point)
         w2 = (2 * np.pi * f) ** 2
         p_unit = unit.target_pressure()[0][:, t, :3]  # p per unit force along x, y, z
         acc_unit = -w2[:, None] * np.stack([unit.U[:, dofs[k], k] for k in range(3)], axis=1)
