@@ -20,6 +20,7 @@ file and the item.
 """
 from __future__ import annotations
 
+import difflib
 import os
 import re
 import tomllib
@@ -31,7 +32,7 @@ import numpy as np
 from components.coupling import Placement, check_angles
 from components.values import number, numbers
 from components.errors import InputError
-from components.parts import BUILTIN
+from components.parts import BUILTIN, HasAcousticModel
 
 
 @dataclass
@@ -127,6 +128,8 @@ def check_name(name, what: str, where: str) -> str:
 
 from .pins import check_fmu_folder as _check_fmu_folder  # noqa: E402
 from .pins import check_pin as _check_pin  # noqa: E402  (one pin rule for files, FMUs and archives)
+from . import schema  # noqa: E402
+from .schema import check_keys  # noqa: E402
 
 
 def _vec3(value, where) -> np.ndarray:
@@ -151,7 +154,10 @@ def resolve(system: str) -> str:
 
 
 def load_system(system: str) -> SystemSpec:
-    """A system file (TOML), an SSP archive written by ``uci export-ssp`` (``.ssp``), or a shipped system's name."""
+    """A system file (TOML), an SSP archive written by ``uci export-ssp`` (``.ssp``), or a shipped system's name.
+
+    The file is read section by section against its declared schema (:mod:`orchestrator.schema`): every
+    refusal names the file, the table and the key."""
     if str(system).lower().endswith(".ssp"):
         return _from_ssp(system)
     path = resolve(system)
@@ -166,157 +172,18 @@ def load_system(system: str) -> SystemSpec:
     except OSError as exc:
         raise InputError(f"{where}: {exc.strerror}") from None
     base = os.path.dirname(os.path.abspath(path))
-    known = {"name", "description", "frequencies", "components", "connections", "loads", "receiver", "strict",
-             "targets"}
-    extra = set(raw) - known
-    if extra:
-        raise InputError(f"{where}: unknown top-level key(s) {sorted(extra)} (known: {sorted(known)})")
-    fr = raw.get("frequencies", {"start": 1.0, "stop": 500.0, "step": 1.0})
-    if not isinstance(fr, dict) or set(fr) - {"start", "stop", "step"}:
-        extra = sorted(set(fr) - {"start", "stop", "step"}) if isinstance(fr, dict) else fr
-        raise InputError(f"{where}: [frequencies]: unknown key(s) {extra} (known: start, stop, step [Hz])")
-    missing = [k for k in ("start", "stop", "step") if k not in fr]
-    if missing:
-        raise InputError(f"{where}: [frequencies] needs numbers start, stop, step (Hz); missing {missing}")
-    f0, f1, df = (number(fr[k], f"{where}: [frequencies] {k}") for k in ("start", "stop", "step"))
-    from .io import frequency_grid
-
-    freqs = frequency_grid(f0, f1, df, f"{where}: [frequencies]")
-
-    comps = {}
-    table = raw.get("components")
-    if not isinstance(table, dict) or not table:
-        raise InputError(f"{where}: no [components.NAME] tables")
-    for name, c in table.items():
-        check_name(name, "component", where)
-        w = f"{where}: component {name!r}"
-        if not isinstance(c, dict):
-            raise InputError(f"{w}: must be a table")
-        extra = set(c) - {"model", "fmu", "file", "parameters", "placement", "sha256", "ntf", "ntf_interface_nodes",
-                          "ntf_target_nodes"}
-        if extra:
-            raise InputError(f"{w}: unknown key(s) {sorted(extra)}")
-        given = [k for k in ("model", "fmu", "file") if k in c]
-        if len(given) != 1:
-            raise InputError(f"{w}: give exactly one of model (built-in), fmu or file")
-        if not isinstance(c[given[0]], str):
-            raise InputError(f"{w}: {given[0]} = {c[given[0]]!r}: expected a "
-                             + ("model name" if given[0] == "model" else "path (a string)"))
-        if not isinstance(c.get("parameters", {}), dict):
-            raise InputError(f"{w}: parameters = {c['parameters']!r}: expected a table {{name = value, …}}")
-        if "model" in c and c["model"] not in BUILTIN:
-            raise InputError(f"{w}: unknown model {c['model']!r}; built-in models are {', '.join(BUILTIN)}")
-        spec = ComponentSpec(name, kind=c.get("model"),
-                             fmu=os.path.join(base, c["fmu"]) if "fmu" in c else None,
-                             file=os.path.join(base, c["file"]) if "file" in c else None,
-                             parameters=dict(c.get("parameters", {})))
-        for p in (spec.fmu, spec.file):
-            if p is not None and not os.path.isfile(p):
-                raise InputError(f"{w}: {p} not found")
-        if "sha256" in c and spec.kind is not None:  # pins the FMU --fmus brings for it (code that runs)
-            if not (isinstance(c["sha256"], str) and re.fullmatch(r"[0-9a-fA-F]{64}", c["sha256"])):
-                raise InputError(f"{w}: sha256 = {c['sha256']!r}: expected 64 hexadecimal digits")
-            spec.sha256 = c["sha256"]
-        elif "sha256" in c:
-            _check_pin(c["sha256"], spec.fmu or spec.file, w)
-        if c.get("ntf") == "model":
-            kind = c.get("model")
-            if kind not in BUILTIN or not hasattr(BUILTIN[kind], "noise_transfer_functions"):
-                models = [k for k, m in BUILTIN.items() if hasattr(m, "noise_transfer_functions")]
-                raise InputError(f"{w}: ntf = \"model\" needs a built-in model with an acoustic model "
-                                 f"({', '.join(models)}); {kind or 'this component'!r} has none: give an NTF table "
-                                 "(ntf = \"FILE\")")
-            if "ntf_interface_nodes" in c or "ntf_target_nodes" in c:
-                raise InputError(f"{w}: ntf_interface_nodes/ntf_target_nodes belong to a UFF58 ntf table")
-            if freqs.min() <= 0:  # every route (run, sweeps, export-ssp) loads the file first: before any build
-                raise InputError(f"{w}: ntf = \"model\" needs frequencies > 0 Hz (a free body's NTF has no static "
-                                 "limit); start the [frequencies] above 0")
-            try:
-                params = dict(c.get("parameters", {}))
-                spec.ntf = ModelNTF(BUILTIN[kind].ntf_targets(params, name), kind, params)
-            except InputError as exc:
-                raise InputError(f"{w}: ntf = \"model\": {exc}") from None
-        elif "ntf" in c:
-            from components.formats.ntf import read_ntf
-
-            if not isinstance(c["ntf"], str):
-                raise InputError(f"{w}: ntf = {c['ntf']!r}: expected a path (a string) to an NTF table or \"model\"")
-            maps = [c.get(k) for k in ("ntf_interface_nodes", "ntf_target_nodes")]
-            for k, v in zip(("ntf_interface_nodes", "ntf_target_nodes"), maps):
-                if v is not None and not isinstance(v, dict):
-                    raise InputError(f"{w}: {k} = {v!r}: expected a table {{name = UFF node, …}}")
-            try:
-                spec.ntf = read_ntf(os.path.join(base, c["ntf"]), *maps)
-            except InputError as exc:
-                raise InputError(f"{w}: ntf: {exc}") from None
-        elif "ntf_interface_nodes" in c or "ntf_target_nodes" in c:
-            raise InputError(f"{w}: ntf_interface_nodes/ntf_target_nodes belong to a UFF58 ntf table")
-        pl = c.get("placement", {})
-        if not isinstance(pl, dict) or set(pl) - {"position", "angles_deg"}:
-            raise InputError(f"{w}: placement must be {{position = [x, y, z], angles_deg = [ax, ay, az]}}")
-        pos = _vec3(pl.get("position", [0, 0, 0]), f"{w} placement.position")
-        ang = _vec3(pl.get("angles_deg", [0, 0, 0]), f"{w} placement.angles_deg")
-        check_angles(ang, f"{w} placement")
-        spec.placement = Placement(pos, ang)
-        comps[name] = spec
-
+    check_keys(raw, {**schema.TOP, **schema.SECTIONS}, f"{where}: top level")
     for key, kind in (("name", str), ("description", str), ("receiver", str), ("connections", list), ("loads", list)):
         if key in raw and not isinstance(raw[key], kind):
             raise InputError(f"{where}: {key} = {raw[key]!r}: expected "
                              + {str: "a string", list: "an array"}[kind])
-    conns = []
-    for k, pair in enumerate(raw.get("connections", [])):
-        if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(e, str) for e in pair)):
-            raise InputError(f"{where}: connection {k + 1} must be [\"comp.interface\", \"comp.interface\"], got {pair!r}")
-        for end in pair:
-            comp = end.split(".", 1)[0]
-            if "." not in end or comp not in comps:
-                raise InputError(f"{where}: connection {pair[0]} ↔ {pair[1]}: unknown component in {end!r} "
-                                 f"(components: {', '.join(comps)})")
-        conns.append((pair[0], pair[1]))
-    if not conns:
-        raise InputError(f"{where}: no connections")
-    loads = []
-    for k, ld in enumerate(raw.get("loads", [])):
-        if not (isinstance(ld, dict) and {"name", "component", "case"} <= set(ld)):
-            raise InputError(f"{where}: load {k + 1} needs name, component and case")
-        check_name(ld["name"], "load", where)
-        for key in ("component", "case", "spectrum"):
-            if key in ld and not isinstance(ld[key], str):
-                raise InputError(f"{where}: load {ld['name']!r}: {key} = {ld[key]!r}: expected a string")
-        extra = set(ld) - {"name", "component", "case", "scale", "brake", "spectrum"}
-        if extra:
-            raise InputError(f"{where}: load {ld['name']!r}: unknown key(s) {sorted(extra)}")
-        if ld["component"] not in comps:
-            raise InputError(f"{where}: load {ld['name']!r}: unknown component {ld['component']!r}")
-        scale = number(ld.get("scale", 1.0), f"{where}: load {ld['name']!r}: scale")
-        if scale == 0:
-            raise InputError(f"{where}: load {ld['name']!r}: scale = 0 makes the load vanish (no response, no "
-                             "power to share): remove the load or give it a scale")
-        if "brake" in ld:
-            from components.brake import source_amplitude_scale
-
-            b = ld["brake"]
-            allowed = {"pressure", "pressure_ref", "gamma", "speed", "speed_ref", "n"}
-            if not isinstance(b, dict) or set(b) - allowed:
-                raise InputError(f"{where}: load {ld['name']!r}: brake = {{{', '.join(sorted(allowed))}}}")
-            for key, value in b.items():
-                if isinstance(value, bool) or not isinstance(value, (int, float)):
-                    raise InputError(f"{where}: load {ld['name']!r}: brake.{key} = {value!r}: expected a number")
-            try:
-                scale *= source_amplitude_scale(**b)
-            except InputError as exc:
-                raise InputError(f"{where}: load {ld['name']!r}: {exc}") from None
-        spectrum = None
-        if "spectrum" in ld:
-            from components.formats.spectra import read_spectra
-
-            try:
-                fs, amp = read_spectra(os.path.join(base, ld["spectrum"]), ["amplitude"])
-            except InputError as exc:
-                raise InputError(f"{where}: load {ld['name']!r}: {exc}") from None
-            spectrum = (fs, amp["amplitude"])
-        loads.append(LoadSpec(str(ld["name"]), ld["component"], str(ld["case"]), float(scale), spectrum))
+    freqs = _frequencies(raw.get("frequencies", {"start": 1.0, "stop": 500.0, "step": 1.0}), where)
+    table = raw.get("components")
+    if not isinstance(table, dict) or not table:
+        raise InputError(f"{where}: no [components.NAME] tables")
+    comps = {name: _component(name, c, base, freqs, where) for name, c in table.items()}
+    conns = _connections(raw.get("connections", []), comps, where)
+    loads = [_load(k, ld, comps, base, where) for k, ld in enumerate(raw.get("loads", []))]
     if not loads:
         raise InputError(f"{where}: no [[loads]]")
     if len({ld.name for ld in loads}) != len(loads):
@@ -338,6 +205,160 @@ def load_system(system: str) -> SystemSpec:
         select_targets(comps, receiver, targets, where)
     return SystemSpec(str(raw.get("name", os.path.basename(path)[:-5])), path, freqs, comps, conns, loads, receiver,
                       strict)
+
+
+def _frequencies(fr, where: str) -> np.ndarray:
+    """``[frequencies]``: start, stop, step [Hz] → the lines."""
+    if not isinstance(fr, dict):
+        raise InputError(f"{where}: [frequencies]: expected a table with start, stop, step [Hz]")
+    check_keys(fr, schema.FREQUENCIES, f"{where}: [frequencies]")
+    missing = [k for k in ("start", "stop", "step") if k not in fr]
+    if missing:
+        raise InputError(f"{where}: [frequencies] needs numbers start, stop, step (Hz); missing {missing}")
+    f0, f1, df = (number(fr[k], f"{where}: [frequencies] {k}") for k in ("start", "stop", "step"))
+    from .io import frequency_grid
+
+    return frequency_grid(f0, f1, df, f"{where}: [frequencies]")
+
+
+def _component(name, c, base: str, freqs, where: str) -> ComponentSpec:
+    """``[components.NAME]``: exactly one of model, fmu, file; parameters; placement; a pin; the receiver's NTFs."""
+    check_name(name, "component", where)
+    w = f"{where}: component {name!r}"
+    if not isinstance(c, dict):
+        raise InputError(f"{w}: must be a table")
+    check_keys(c, schema.COMPONENT, w)
+    given = [k for k in ("model", "fmu", "file") if k in c]
+    if len(given) != 1:
+        raise InputError(f"{w}: give exactly one of model (built-in), fmu or file")
+    if not isinstance(c[given[0]], str):
+        raise InputError(f"{w}: {given[0]} = {c[given[0]]!r}: expected a "
+                         + ("model name" if given[0] == "model" else "path (a string)"))
+    if not isinstance(c.get("parameters", {}), dict):
+        raise InputError(f"{w}: parameters = {c['parameters']!r}: expected a table {{name = value, …}}")
+    if "model" in c and c["model"] not in BUILTIN:
+        near = difflib.get_close_matches(c["model"], list(BUILTIN), n=1)
+        raise InputError(f"{w}: unknown model {c['model']!r}" + (f" (did you mean {near[0]!r}?)" if near else "")
+                         + f"; built-in models are {', '.join(BUILTIN)}")
+    spec = ComponentSpec(name, kind=c.get("model"),
+                         fmu=os.path.join(base, c["fmu"]) if "fmu" in c else None,
+                         file=os.path.join(base, c["file"]) if "file" in c else None,
+                         parameters=dict(c.get("parameters", {})))
+    for p in (spec.fmu, spec.file):
+        if p is not None and not os.path.isfile(p):
+            raise InputError(f"{w}: {p} not found")
+    if "sha256" in c and spec.kind is not None:  # pins the FMU --fmus brings for it (code that runs)
+        if not (isinstance(c["sha256"], str) and re.fullmatch(r"[0-9a-fA-F]{64}", c["sha256"])):
+            raise InputError(f"{w}: sha256 = {c['sha256']!r}: expected 64 hexadecimal digits")
+        spec.sha256 = c["sha256"]
+    elif "sha256" in c:
+        _check_pin(c["sha256"], spec.fmu or spec.file, w)
+    spec.ntf = _ntf(name, c, base, freqs, w)
+    pl = c.get("placement", {})
+    if not isinstance(pl, dict):
+        raise InputError(f"{w}: placement must be {{position = [x, y, z], angles_deg = [ax, ay, az]}}")
+    check_keys(pl, schema.PLACEMENT, f"{w}: placement")
+    pos = _vec3(pl.get("position", [0, 0, 0]), f"{w} placement.position")
+    ang = _vec3(pl.get("angles_deg", [0, 0, 0]), f"{w} placement.angles_deg")
+    check_angles(ang, f"{w} placement")
+    spec.placement = Placement(pos, ang)
+    return spec
+
+
+def _ntf(name, c: dict, base: str, freqs, w: str):
+    """A component's ``ntf``: ``"model"`` (its acoustic model) or a table file, with the UFF58 node maps."""
+    if c.get("ntf") == "model":
+        kind = c.get("model")
+        if kind not in BUILTIN or not isinstance(BUILTIN[kind], HasAcousticModel):
+            models = [k for k, m in BUILTIN.items() if isinstance(m, HasAcousticModel)]
+            raise InputError(f"{w}: ntf = \"model\" needs a built-in model with an acoustic model "
+                             f"({', '.join(models)}); {kind or 'this component'!r} has none: give an NTF table "
+                             "(ntf = \"FILE\")")
+        if "ntf_interface_nodes" in c or "ntf_target_nodes" in c:
+            raise InputError(f"{w}: ntf_interface_nodes/ntf_target_nodes belong to a UFF58 ntf table")
+        if freqs.min() <= 0:  # every route (run, sweeps, export-ssp) loads the file first: before any build
+            raise InputError(f"{w}: ntf = \"model\" needs frequencies > 0 Hz (a free body's NTF has no static "
+                             "limit); start the [frequencies] above 0")
+        try:
+            params = dict(c.get("parameters", {}))
+            return ModelNTF(BUILTIN[kind].ntf_targets(params, name), kind, params)
+        except InputError as exc:
+            raise InputError(f"{w}: ntf = \"model\": {exc}") from None
+    if "ntf" in c:
+        from components.formats.ntf import read_ntf
+
+        if not isinstance(c["ntf"], str):
+            raise InputError(f"{w}: ntf = {c['ntf']!r}: expected a path (a string) to an NTF table or \"model\"")
+        maps = [c.get(k) for k in ("ntf_interface_nodes", "ntf_target_nodes")]
+        for k, v in zip(("ntf_interface_nodes", "ntf_target_nodes"), maps):
+            if v is not None and not isinstance(v, dict):
+                raise InputError(f"{w}: {k} = {v!r}: expected a table {{name = UFF node, …}}")
+        try:
+            return read_ntf(os.path.join(base, c["ntf"]), *maps)
+        except InputError as exc:
+            raise InputError(f"{w}: ntf: {exc}") from None
+    if "ntf_interface_nodes" in c or "ntf_target_nodes" in c:
+        raise InputError(f"{w}: ntf_interface_nodes/ntf_target_nodes belong to a UFF58 ntf table")
+    return None
+
+
+def _connections(pairs, comps: dict, where: str) -> list[tuple[str, str]]:
+    """``connections``: [["comp.interface", "comp.interface"], …]."""
+    conns = []
+    for k, pair in enumerate(pairs):
+        if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(e, str) for e in pair)):
+            raise InputError(f"{where}: connection {k + 1} must be [\"comp.interface\", \"comp.interface\"], got {pair!r}")
+        for end in pair:
+            comp = end.split(".", 1)[0]
+            if "." not in end or comp not in comps:
+                raise InputError(f"{where}: connection {pair[0]} ↔ {pair[1]}: unknown component in {end!r} "
+                                 f"(components: {', '.join(comps)})")
+        conns.append((pair[0], pair[1]))
+    if not conns:
+        raise InputError(f"{where}: no connections")
+    return conns
+
+
+def _load(k: int, ld, comps: dict, base: str, where: str) -> LoadSpec:
+    """One ``[[loads]]`` entry: name, component, case; scale, brake operating point, spectrum."""
+    if not (isinstance(ld, dict) and {"name", "component", "case"} <= set(ld)):
+        raise InputError(f"{where}: load {k + 1} needs name, component and case")
+    check_name(ld["name"], "load", where)
+    w = f"{where}: load {ld['name']!r}"
+    for key in ("component", "case", "spectrum"):
+        if key in ld and not isinstance(ld[key], str):
+            raise InputError(f"{w}: {key} = {ld[key]!r}: expected a string")
+    check_keys(ld, schema.LOAD, w)
+    if ld["component"] not in comps:
+        raise InputError(f"{w}: unknown component {ld['component']!r}")
+    scale = number(ld.get("scale", 1.0), f"{w}: scale")
+    if scale == 0:
+        raise InputError(f"{w}: scale = 0 makes the load vanish (no response, no power to share): remove the load or "
+                         "give it a scale")
+    if "brake" in ld:
+        from components.brake import source_amplitude_scale
+
+        b = ld["brake"]
+        if not isinstance(b, dict):
+            raise InputError(f"{w}: brake = {{{', '.join(schema.BRAKE)}}}")
+        check_keys(b, schema.BRAKE, f"{w}: brake")
+        for key, value in b.items():
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise InputError(f"{w}: brake.{key} = {value!r}: expected a number")
+        try:
+            scale *= source_amplitude_scale(**b)
+        except InputError as exc:
+            raise InputError(f"{w}: {exc}") from None
+    spectrum = None
+    if "spectrum" in ld:
+        from components.formats.spectra import read_spectra
+
+        try:
+            fs, amp = read_spectra(os.path.join(base, ld["spectrum"]), ["amplitude"])
+        except InputError as exc:
+            raise InputError(f"{w}: {exc}") from None
+        spectrum = (fs, amp["amplitude"])
+    return LoadSpec(str(ld["name"]), ld["component"], str(ld["case"]), float(scale), spectrum)
 
 
 def select_targets(comps: dict, receiver: str, targets: list, where: str) -> None:

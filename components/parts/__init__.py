@@ -23,3 +23,16 @@ BUILTIN = {
     "tyre": tyre,
     "cross_structure": cross_structure,
 }
+
+
+from typing import Protocol, runtime_checkable  # noqa: E402
+
+
+@runtime_checkable
+class HasAcousticModel(Protocol):
+    """A part module whose parts carry an acoustic model of their own (a body's cabin): a system file's
+    ``ntf = "model"`` tabulates the receiver's NTFs from it."""
+
+    def ntf_targets(self, parameters: dict, name: str) -> list[str]: ...
+
+    def noise_transfer_functions(self, component, parameters: dict, f_hz, name: str): ...
