@@ -10,24 +10,16 @@ or archive with ``--sha256``.
 """
 from __future__ import annotations
 
-import hashlib
 import os
 import re
 
 from components.errors import InputError
+from components.formats.atomic import file_sha256
 
 #: the manifest's file name in an FMU folder
 MANIFEST = "SHA256SUMS"
 _MAX_MANIFEST_BYTES = 1 << 20
 _LINE = re.compile(r"([0-9a-fA-F]{64}) [ *]([^/\\\0]+)")
-
-
-def file_sha256(path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def check_pin(expected, path, where) -> None:

@@ -21,7 +21,9 @@ def component_cache(tmp_path_factory):
         base = base.parent  # the run's folder, above each worker's popen-gw<N>
     folder = base / "uci_cache"
     folder.mkdir(exist_ok=True)
-    os.environ["UCI_CACHE"] = str(folder)
+    with pytest.MonkeyPatch.context() as mp:  # restored when the session ends
+        mp.setenv("UCI_CACHE", str(folder))
+        yield
 
 
 @pytest.fixture(scope="session")

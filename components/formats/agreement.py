@@ -35,6 +35,7 @@ import numpy as np
 from ..contract import DOF_NAMES, NAME_RE, NAME_RULE, check_interface_metadata
 from ..errors import InputError
 from ..values import number
+from .atomic import file_sha256  # noqa: F401  (re-exported: the agreement's and its files' digests)
 
 FORMAT = "uci-agreement/1"
 #: the JSON Schema of the file (draft 2020-12), shipped in the package
@@ -256,10 +257,3 @@ def read_agreement(path) -> Agreement:
     a.path = path
     return a
 
-
-def file_sha256(path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()

@@ -33,6 +33,7 @@ components.reduction.exact_dynamic_stiffness : the unreduced reference D(ω) for
 """
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import dataclass, field
 
@@ -90,6 +91,17 @@ class Substructure:
     def free_dofs(self) -> np.ndarray:
         return np.setdiff1d(np.arange(self.model.ndof), FEModel.dofs_of(self.fixed))
 
+
+
+def _digest(*matrices) -> str:
+    """A content key of sparse matrices (their pattern and values): two inner problems share fixed-interface
+    modes only when they are the same problem, whatever objects hold them."""
+    h = hashlib.sha256()
+    for A in matrices:
+        A = A.tocsr()
+        for part in (np.asarray(A.shape), A.indptr, A.indices, A.data):
+            h.update(np.ascontiguousarray(part).tobytes())
+    return h.hexdigest()
 
 def _inner_modes(K_ii, M_ii, factor, modes, freq_limit):
     """Fixed-interface modes (Eq 4.2): ``modes`` = "all" | int, or ``freq_limit`` [Hz]."""
@@ -213,8 +225,7 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
     psi_L = psi_L.reshape(i_idx.size, -1)
     timings["constraint_modes"] = time.perf_counter() - t
     t = time.perf_counter()
-    key = (sub.name, id(model), tuple(sorted(model.materials.items())), str(modes), freq_limit,
-           hash(s_idx.tobytes()), hash(free.tobytes()))
+    key = (_digest(K_ii, M_ii), str(modes), freq_limit)  # the inner problem itself, by content
     if inner_cache is not None and key in inner_cache:
         w2, phi, lowest = inner_cache[key]
     else:

@@ -150,7 +150,7 @@ class ReducedModel:
                 self._base_Se = (self.Se_bb.copy(), self.Se_bi.copy(), self.Se_ii.copy())
             if v != self.loss_scale:
                 self.Se_bb, self.Se_bi, self.Se_ii = (v * x for x in self._base_Se)
-                self._memo = {}
+                self._memo, self._cmodes = {}, None
                 self.loss_scale = v
 
     def close(self) -> None:
@@ -194,7 +194,7 @@ class ReducedModel:
         None where S^η_ΛΛ is diagonal, small, or its modes are too close to separate accurately."""
         if self.diagonal or self.n_modes < COMPLEX_MODES_MIN:
             return None
-        key = (self.Se_ii.ctypes.data, self.Se_bi.ctypes.data)
+        key = self.loss_scale  # the damping blocks change only through set_parameters, which drops the modes
         hit = self._cmodes
         if hit is not None and hit[0] == key:
             return hit[1]
