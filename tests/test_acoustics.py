@@ -237,7 +237,7 @@ def test_the_body_and_its_air_coupled_both_ways_is_an_exact_reduced_model(cabin_
 
 def cabin_system(tmp_path, **edits):
     """The coarse suspension on a coarse floor-panel body whose receiver NTFs are its cabin model."""
-    from test_suspension import COARSE
+    from suspension_rig import COARSE
 
     text = COARSE.format(start=2.0).replace("stop = 500.0", "stop = 300.0").replace("step = 7.0", "step = 4.0")
     text = text.replace('parameters = { mesh_size = [0.05, 0.025, 0.025] }',
