@@ -1,6 +1,7 @@
-"""The suspension system's physics (its FMU routes, TPA, sweeps and bad input are in test_suspension_*.py): the parts against unreduced FE and their documented properties, the energy
+"""The suspension system's physics: the parts against unreduced FE and their documented properties, the energy
 balance, orientation invariances and patterns, condensed and rubber-variant re-evaluation equal to the full
-solve, mounted modes, target contributions, a brake source, damping."""
+solve, mounted modes, target contributions, a brake source, damping. Its FMU routes, TPA, sweeps and bad
+input are in test_suspension_*.py."""
 import csv
 import subprocess
 import sys
