@@ -86,31 +86,37 @@ def safe_extract(path, target) -> list[str]:
 SCRATCH_PREFIXES = ("uci_fmu_", "uci_ssp_")  # the kinds of scratch_folder
 
 
-def remove_dead_scratch() -> list[str]:
-    """Remove the temporary folders ``uci_fmu_<pid>_…``/``uci_ssp_<pid>_…`` whose process no longer runs
-    (``kill -9``, a crash); returns their paths."""
+def remove_dead_folders(base, prefixes, sep: str) -> list[str]:
+    """Remove the folders in ``base`` named ``<prefix><pid><sep>…`` (a prefix of ``prefixes``) whose process no
+    longer runs (``kill -9``, a crash); returns their paths. Another naming, or another user's process, is
+    left alone: not ours to judge."""
     import shutil
-    import tempfile
 
-    base = tempfile.gettempdir()
     try:
         names = os.listdir(base)
     except OSError:
         names = []
     removed = []
     for name in sorted(names):
-        ours = next((p for p in SCRATCH_PREFIXES if name.startswith(p)), None)
+        ours = next((p for p in prefixes if name.startswith(p)), None)
         if ours is None:
             continue
         try:
-            pid = int(name[len(ours):].split("_", 1)[0])
+            pid = int(name[len(ours):].split(sep, 1)[0])
             os.kill(pid, 0)
         except ProcessLookupError:
             shutil.rmtree(os.path.join(base, name), ignore_errors=True)
             removed.append(os.path.join(base, name))
         except (ValueError, PermissionError, OverflowError):
-            pass  # another naming, or another user's: not ours to judge
+            pass
     return removed
+
+
+def remove_dead_scratch() -> list[str]:
+    """Remove the temporary folders ``uci_fmu_<pid>_…``/``uci_ssp_<pid>_…`` whose process no longer runs."""
+    import tempfile
+
+    return remove_dead_folders(tempfile.gettempdir(), SCRATCH_PREFIXES, "_")
 
 
 def scratch_folder(kind: str) -> str:

@@ -76,19 +76,9 @@ def _publish_uninterrupted(stage: str, out: str) -> None:
 def _remove_stale_stages(out: str) -> list[str]:
     """Staging folders left by a process that was killed (``kill -9``, power loss): the name carries
     the writer's pid; a folder whose process is gone is removed. Returns their paths."""
-    removed = []
-    for name in sorted(os.listdir(out)):
-        if not name.startswith(STAGE_PREFIX):
-            continue
-        try:
-            pid = int(name[len(STAGE_PREFIX):].split("-", 1)[0])
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            shutil.rmtree(os.path.join(out, name), ignore_errors=True)
-            removed.append(os.path.join(out, name))
-        except (ValueError, PermissionError, OverflowError):
-            pass  # not ours to judge
-    return removed
+    from fmus.archive import remove_dead_folders
+
+    return remove_dead_folders(out, (STAGE_PREFIX,), "-")
 
 
 def clean(folders=()) -> list[str]:
