@@ -154,8 +154,11 @@ def read_supplier_model(path: str, agreement, mass=None, damping=None, eta=None,
     if kind == "npz":
         import zipfile
 
-        with zipfile.ZipFile(path) as z:
-            own = "meta.npy" in z.namelist()
+        try:
+            with zipfile.ZipFile(path) as z:
+                own = "meta.npy" in z.namelist()
+        except (zipfile.BadZipFile, OSError) as exc:
+            raise InputError(f"{path}: not a NumPy .npz archive ({exc})") from None
         if own:
             if eta is not None:
                 raise InputError(f"--eta: {path} is a component file with its own damping")

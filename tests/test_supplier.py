@@ -256,6 +256,8 @@ BAD_WRAPS = {
     "a non-symmetric stiffness": (lambda d: np.savez(d / "asym.npz", K=np.triu(np.ones((12, 12))) + 12 * np.eye(12),
                                                      M=np.eye(12)), [], "symmetric"),
     "a corrupt OP4": (lambda d: (d / "bad.op4").write_bytes(b"\x00\x01garbage" * 10), [], "cannot read OP4"),
+    "a corrupt npz": (lambda d: (d / "cut.npz").write_bytes(b"PK\x03\x04" + b"\x00" * 40), [],
+                      "cut.npz: not a NumPy .npz archive"),
 }
 
 

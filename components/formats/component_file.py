@@ -63,9 +63,10 @@ def load_component(path):
                 if {"K", "M"} <= set(z.files):
                     raise InputError(
                         f"{path}: a partner's K/M archive ({', '.join(sorted(z.files))}) without the interface "
-                        "description a component file carries: read it with components.formats.partner.from_npz"
-                        "(path, name, interfaces) and save that with components.formats.save_component (the file "
-                        "form docs/component-contract.md describes), or send an FMU or a D(f) table")
+                        "description a component file carries: wrap it against its interface agreement (uci wrap "
+                        "FILE --agreement AGREEMENT.toml --out COMPONENT.fmu), or read it with "
+                        "components.formats.partner.from_npz(path, name, interfaces) and save that with "
+                        "components.formats.save_component (docs/component-files.md)")
                 raise InputError(f"{path}: not a component file (no 'meta' entry; it has {', '.join(z.files) or 'nothing'}"
                                  "); see docs/component-contract.md for the file form")
             meta = json.loads(str(z["meta"]))
