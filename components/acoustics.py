@@ -44,8 +44,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import skfem
 
 from .errors import InputError
+from .fe.interfaces import rigid_modes
+from .reduction.reduced_model import ReducedModel
 
 RHO_AIR = 1.204  # kg/m³, air at 20 °C, 101.325 kPa
 C_AIR = 343.2  # m/s, air at 20 °C
@@ -202,9 +207,6 @@ def wall_coupling(model, facet_predicate, normal_axis: int, inward: float, cavit
     ``facet_predicate(x, y, z)`` — a panel whose normal is ``normal_axis`` (0, 1, 2), ``inward`` = ±1
     the sign of that axis pointing into the cavity. The panel must lie on the cavity's boundary; the rest
     of the enclosure moves with the structure's rigid-body fit."""
-    import skfem
-
-    from .fe.interfaces import rigid_modes
 
     facets = model.mesh.facets_satisfying(lambda x: facet_predicate(*x), boundaries_only=True)
     if len(facets) == 0:
@@ -223,7 +225,6 @@ def wall_coupling(model, facet_predicate, normal_axis: int, inward: float, cavit
         r_idx.append(rows.ravel())
         c_idx.append(np.repeat(fb.element_dofs[j], dx.shape[1]))
         vals.append((inward * phi * dx).ravel())
-    import scipy.sparse as sp
 
     B = sp.csr_matrix((np.concatenate(vals), (np.concatenate(r_idx), np.concatenate(c_idx))),
                       shape=(dx.size, model.ndof))
@@ -249,9 +250,6 @@ def with_cavity(red, C: np.ndarray, cavity: BoxCavity, points, name: str = "cabi
     change of coordinates. S^η_ΛΛ stays full: structure and air have different loss factors, and keeping
     only its diagonal (modal damping) is 20–90 % off in the pressure (measured on the coarse cabin).
     """
-    import scipy.linalg as sla
-
-    from .reduction.reduced_model import ReducedModel
 
     nb, ns = red.n_dofs, red.n_dofs + red.n_modes
     keep = cavity.k2 > 0  # the m = 0 (compliance) mode is static: in Cᵀ Λ̃ C only

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ModelError
+from .errors import InputError, ModelError
 
 
 @dataclass
@@ -119,7 +119,6 @@ DATA_TOL = 1e-6
 
 def check_finite(where: str, f_hz, D, T) -> None:
     """Refuse non-finite D or T, naming ``where`` and the first frequency."""
-    from .errors import InputError
 
     f_hz = np.atleast_1d(f_hz)
     for label, X in (("D", D), ("T", T)):

@@ -30,13 +30,13 @@ Examples
 from __future__ import annotations
 
 import re
-
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from .errors import InputError
+from .values import axes_matrix, numbers
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 #: names that become file names (components, loads, targets): portable, and no path can leave an output folder
@@ -70,7 +70,6 @@ class Interface:
     coords: np.ndarray | None = None
 
     def __post_init__(self):
-        from .values import axes_matrix, numbers
 
         where = f"interface {self.name!r}"
         self.ref_point = numbers(self.ref_point, 3, f"{where}: ref_point")

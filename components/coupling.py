@@ -39,6 +39,7 @@ Two grounded springs in parallel, a unit force on one of them:
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -262,7 +263,6 @@ class Coupling:
     def moved(self, placements: dict) -> "Coupling":
         """This coupling with the components in ``placements`` placed anew: their connections are checked
         again (the global DOFs do not change), the rest is shared."""
-        import copy
 
         if any(i.kind != "uci" for n in placements for i in self.components[n].interfaces):
             return Coupling(self.components, self.connections, {**self.placements, **placements}, self.tol,

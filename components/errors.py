@@ -4,6 +4,9 @@ Every error a user can cause (bad geometry, bad names, singular problems, malfor
 as a subclass of :class:`UCIError`; the CLI prints its message without a traceback. A model that is
 usable but suspicious gets a :class:`UCIWarning`.
 """
+import errno
+import warnings
+
 import numpy as np
 
 
@@ -37,7 +40,6 @@ def complex_discard_is_an_error() -> None:
     """NumPy's ComplexWarning — an imaginary part silently dropped where a real value was expected — raised
     as an error in this process: a complex load, stiffness or spectrum must never become real without a
     word. The CLI and its worker processes call this; the test suite sets the same filter."""
-    import warnings
 
     warnings.filterwarnings("error", category=ComplexDiscarded)
 
@@ -45,6 +47,5 @@ def complex_discard_is_an_error() -> None:
 def machine_error(exc: OSError) -> bool:
     """Whether an OSError is the machine's, not the input's and not a defect: the disk full (or over
     quota, or a file too large for it), read-only, or not ours to write."""
-    import errno
 
     return exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EACCES, errno.EPERM)

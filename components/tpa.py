@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .contract import NAME_RE, NAME_RULE
 from .errors import InputError
 
 P_REF = 20e-6  # Pa, the reference of sound pressure levels
@@ -124,7 +125,6 @@ class NoiseTransferFunctions:
             raise InputError(f"{self.source or 'NTF table'}: targets and interfaces must be lists of names")
         self.targets, self.interfaces = [str(t) for t in self.targets], [str(i) for i in self.interfaces]
         where = self.source or "NTF table"
-        from .contract import NAME_RE, NAME_RULE
 
         for t in self.targets:  # target names become file names (tpa_<target>.png) and CSV columns
             if not NAME_RE.fullmatch(t):

@@ -11,7 +11,9 @@ size and checks its CRC), so the limits hold for what is written.
 from __future__ import annotations
 
 import os
+import shutil
 import stat
+import tempfile
 import zipfile
 
 from components.errors import InputError
@@ -90,7 +92,6 @@ def remove_dead_folders(base, prefixes, sep: str) -> list[str]:
     """Remove the folders in ``base`` named ``<prefix><pid><sep>…`` (a prefix of ``prefixes``) whose process no
     longer runs (``kill -9``, a crash); returns their paths. Another naming, or another user's process, is
     left alone: not ours to judge."""
-    import shutil
 
     try:
         names = os.listdir(base)
@@ -114,7 +115,6 @@ def remove_dead_folders(base, prefixes, sep: str) -> list[str]:
 
 def remove_dead_scratch() -> list[str]:
     """Remove the temporary folders ``uci_fmu_<pid>_…``/``uci_ssp_<pid>_…`` whose process no longer runs."""
-    import tempfile
 
     return remove_dead_folders(tempfile.gettempdir(), SCRATCH_PREFIXES, "_")
 
@@ -123,7 +123,6 @@ def scratch_folder(kind: str) -> str:
     """A new temporary folder ``uci_<kind>_<pid>_…`` for an unpacked FMU or archive, after removing those a
     killed process left (``kill -9``, a crash: its pid in the name no longer runs) — so crashed runs do not
     fill TMPDIR (3 MB per FMU and run)."""
-    import tempfile
 
     remove_dead_scratch()
     return tempfile.mkdtemp(prefix=f"uci_{kind}_{os.getpid()}_")

@@ -25,14 +25,19 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
+import uuid
 import warnings
 import zipfile
+from html import escape
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 from components.errors import InputError, UCIWarning
+from fmus.variables import c_header
 
 from . import resource
-from .model_description import model_description
+from . import variables as V
+from .model_description import GUID_PLACEHOLDER, model_description
 
 HERE = Path(__file__).parent
 RUNTIME_SOURCES = (HERE / "runtime.py", HERE.parent / "components" / "evaluation.py")
@@ -62,7 +67,6 @@ def fmu_identifier(name: str) -> tuple[str, str]:
 
 def package_version() -> str:
     """This package's version (recorded in every FMU it builds)."""
-    from importlib.metadata import PackageNotFoundError, version
 
     try:
         return version("uci-nvh")
@@ -124,7 +128,6 @@ def export_library() -> Path | None:
 def check_generated_header() -> None:
     """``fmus/native/uci_variables.h`` is what :func:`fmus.variables.c_header` writes: the C code reads the
     value-reference layout and the rubber-variants rule from it (an edit to one side alone is caught)."""
-    from fmus.variables import c_header
 
     shipped = (NATIVE_SOURCES / "uci_variables.h").read_text(encoding="utf-8")
     if shipped != c_header():
@@ -186,9 +189,6 @@ def build_frequency_sweep(out_dir, start_hz: float, stop_hz: float, step_hz: flo
     """``<out_dir>/frequency_sweep.fmu``: the frequency signal of a system archive (:mod:`fmus.ssp`) — one
     output, ``frequency`` [Hz] = the communication time — native C for linux64 (and win64 where mingw-w64
     is installed) with its sources; reproducible like every FMU of ours."""
-    from html import escape
-
-    from .model_description import GUID_PLACEHOLDER
 
     version = package_version()
     out_dir = Path(out_dir)
@@ -322,9 +322,6 @@ def build_fmu(component, out_dir, name: str | None = None, native: bool = False,
 def documentation(name: str, rec: dict, variables, native: bool) -> str:
     """``documentation/index.html``: the component's contract in one page — conventions, interfaces, load
     cases, parameters, the declared validity, how a host runs it, what the variables mean, the licences."""
-    from html import escape
-
-    from . import variables as V
 
     names = [x for x in rec["iface_names"].split("\n") if x]
     loads = [x for x in rec["load_names"].split("\n") if x]
@@ -367,9 +364,6 @@ def _write_zip(path, xml: bytes, files) -> None:
     """The FMU archive, reproducibly: its GUID a hash of everything it carries (the same part and parameters
     give the same GUID; any change a new one), entries sorted after modelDescription.xml, a fixed time stamp
     (1980-01-01, the zip epoch) and mode 0644 (regular file) on every entry."""
-    import uuid
-
-    from .model_description import GUID_PLACEHOLDER
 
     entries = sorted(((arc, Path(src).read_bytes()) for src, arc in files), key=lambda e: e[0])
     h = hashlib.sha256(xml)

@@ -14,7 +14,7 @@ import atexit
 import ctypes
 import os
 import shutil
-import tempfile
+import warnings
 
 import numpy as np
 
@@ -25,7 +25,6 @@ from components.values import integer, number
 
 from . import variables as V
 from .archive import safe_extract, scratch_folder
-
 
 _EXTRACTED: dict = {}  # (path, mtime, size) -> [folder, open instances]
 _ONCE: set = set()  # FMU files that may be instantiated once per process and were
@@ -68,7 +67,6 @@ class FMUComponent:
 
     def __init__(self, path, instance_name: str | None = None, checks: str = "warn"):
         from fmpy import read_model_description
-        from fmpy.fmi2 import FMU2Slave
 
         self.path = os.fspath(path)
         if not os.path.isfile(self.path):
@@ -189,7 +187,6 @@ class FMUComponent:
         """Reciprocity and passivity of D at a few lines (10, 100, 1000 Hz, moved into the range the FMU
         declares, so a table FMU from 20 to 400 Hz is checked at 20, 100 and 400 Hz): a warning (default) or
         an error."""
-        import warnings
 
         lo, hi = self.valid_range_hz
         lines = np.unique(np.clip([10.0, 100.0, 1000.0], lo, hi))

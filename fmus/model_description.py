@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import datetime
 import json
+import os
 import xml.etree.ElementTree as ET
 import zipfile
 
@@ -24,7 +25,6 @@ GUID_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
 def generation_time() -> str | None:
     """``generationDateAndTime`` from ``SOURCE_DATE_EPOCH`` (the reproducible-builds convention), else None:
     the attribute is optional in FMI 2.0 and a build timestamp would make every build of a part differ."""
-    import os
 
     epoch = os.environ.get("SOURCE_DATE_EPOCH")
     if epoch is None or not epoch.strip().isdigit():

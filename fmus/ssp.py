@@ -52,6 +52,7 @@ from components.errors import InputError
 from components.formats.atomic import atomic_path
 
 from . import variables as V
+from .archive import check_archive, member_name, safe_extract, scratch_folder
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -274,7 +275,6 @@ def read_system(ssp_path) -> dict:
     is extracted, and every file it names — FMUs, spectra, the NTF table — must be an entry of the archive
     itself (no absolute path, no ``..``, nothing outside it). A malformed archive or value is an error naming
     the archive, the element and the value."""
-    from .archive import check_archive, member_name, safe_extract, scratch_folder
 
     path = os.fspath(ssp_path)
     try:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from components import evaluation
 from components.contract import complex_names
 
 FREQUENCY = "frequency"
@@ -232,7 +233,6 @@ def c_header() -> str:
     """``fmus/native/uci_variables.h``: the value-reference layout of :func:`table` and the rubber-variants
     rule (:data:`components.evaluation.SPECTRAL_TOLERANCE`) for the native C code — generated from this
     module, compared with the shipped header by the build and by the tests."""
-    from components import evaluation
 
     iface = interface_metadata_names(0)
     head = ",\n".join(f"    UCI_VR_{name.upper()} = {vr}" for vr, name in enumerate(HEAD_NAMES))

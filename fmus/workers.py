@@ -11,11 +11,16 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import signal
+import sys
+import threading
+import time
 
 import numpy as np
 
 from components.contract import Interface, check_load_case
 from components.errors import InputError
+from fmus.loader import _cleanup
 
 
 def one_blas_thread() -> None:
@@ -34,10 +39,6 @@ def die_with_parent(parent_pid: int) -> None:
     included): Linux's parent-death signal where there is one, and everywhere a watchdog thread that
     polls the parent's pid once a second. Ctrl-C is ignored here: the parent stops its workers (one
     message, no traceback per worker)."""
-    import signal
-    import sys
-    import threading
-    import time
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if sys.platform.startswith("linux"):
@@ -107,7 +108,6 @@ def _serve(path: str, parameters: dict, conn, parent_pid: int | None = None) -> 
 def _exit() -> None:  # pragma: no cover  (runs in the worker)
     """Leave the worker without interpreter teardown (a loaded pythonfmu FMU crashes it), but first remove
     the FMU's extraction folder, which atexit would otherwise have removed."""
-    from fmus.loader import _cleanup
 
     _cleanup()
     os._exit(0)

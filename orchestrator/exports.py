@@ -6,10 +6,16 @@ import os
 import tempfile
 
 from components.errors import InputError
+from components.formats import read_component
+from components.parts.cross_structure import connections
+from fmus.ssp import export_ssp
 
 from .io import all_or_nothing, final_path, prepare_output_folder
 from .pins import write_manifest
 from .registry import BUILTIN, make_builtin_recorded, model_ntf, shipped_parts
+from .results import run_system
+from .studies.orientation import run_study
+from .system import load_system
 
 
 @all_or_nothing
@@ -43,8 +49,6 @@ def build_system_fmus(system: str, names=None, out: str = ".", progress: bool = 
 
     from fmus.build import build_fmu
 
-    from .system import load_system
-
     spec = load_system(system)
     unknown = set(names or []) - set(spec.components)
     if unknown:
@@ -69,13 +73,8 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
     """``uci export-ssp SYSTEM --out FILE.ssp``: a system file (or shipped system) with its components as FMUs
     — built-in kinds built now, FMUs copied, component files turned into FMUs — and its pairing, placements,
     receiver and loads in the archive (:mod:`fmus.ssp`); ``test-structure``: the seven substructures."""
-    from components.formats import read_component
-    from components.parts.cross_structure import connections
 
     from fmus.build import build_fmu
-    from fmus.ssp import export_ssp
-
-    from .system import load_system
 
     if not str(out).endswith(".ssp"):
         raise InputError(f"--out {out}: an SSP archive's name ends in .ssp")
@@ -141,8 +140,6 @@ def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool =
 @all_or_nothing
 def main_job(out: str, progress: bool = True) -> list[str]:
     """``uci main``: build the suspension's FMUs, run the system through them, then the orientation study."""
-    from .results import run_system
-    from .studies.orientation import run_study
 
     fmus = os.path.join(out, "fmus")
     lines = build_system_fmus("suspension", None, fmus, progress)

@@ -4,20 +4,27 @@ failed run never leaves a partial file behind), a command's outputs published al
 (:func:`all_or_nothing`), and the one grid rule of every START:STOP:STEP input."""
 from __future__ import annotations
 
+import csv
 import functools
 import inspect
+import math
 import os
 import shutil
+import signal
 import tempfile
+import threading
 import warnings
 
+import numpy as np
+
 from components.budget import memory_limit_bytes  # noqa: F401  (re-exported: the studies' budget)
+from components.errors import InputError, UCIError
 from components.formats.atomic import atomic_path, current_umask  # noqa: F401  (atomic_path: re-exported)
+from fmus.archive import remove_dead_folders, remove_dead_scratch
 
 
 def prepare_output_folder(path) -> str:
     """Create the output folder up front, so a bad ``--out`` fails before any computation."""
-    from components.errors import InputError
 
     path = os.fspath(path)
     if os.path.exists(path) and not os.path.isdir(path):
@@ -60,8 +67,6 @@ def _publish(stage: str, out: str) -> None:
 def _publish_uninterrupted(stage: str, out: str) -> None:
     """:func:`_publish` with Ctrl-C held back until every file is in place (main thread, POSIX): an
     interrupt arriving while the files move lands after the last one."""
-    import signal
-    import threading
 
     if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
         _publish(stage, out)
@@ -76,7 +81,6 @@ def _publish_uninterrupted(stage: str, out: str) -> None:
 def _remove_stale_stages(out: str) -> list[str]:
     """Staging folders left by a process that was killed (``kill -9``, power loss): the name carries
     the writer's pid; a folder whose process is gone is removed. Returns their paths."""
-    from fmus.archive import remove_dead_folders
 
     return remove_dead_folders(out, (STAGE_PREFIX,), "-")
 
@@ -85,8 +89,6 @@ def clean(folders=()) -> list[str]:
     """``uci clean [DIR ...]``: remove what killed runs left — unpacked FMUs and archives in the temporary
     folder, and staging folders ``.uci-partial-*`` in each output folder ``DIR`` — when the process that
     made them no longer runs. Nothing of a running command is touched."""
-    from components.errors import InputError
-    from fmus.archive import remove_dead_scratch
 
     for d in folders:
         if not os.path.isdir(d):
@@ -117,7 +119,6 @@ def all_or_nothing(func):
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
-        from components.errors import UCIError
 
         bound = sig.bind(*args, **kwargs)
         bound.apply_defaults()
@@ -159,7 +160,6 @@ def all_or_nothing(func):
 
 
 def write_csv(path, header: list[str], rows) -> None:
-    import csv
 
     with atomic_path(path) as tmp:
         with open(tmp, "w", newline="") as fh:
@@ -176,11 +176,6 @@ def save_figure(fig, path) -> None:
 def linear_range(start: float, stop: float, step: float, what: str, limit: int = 200_000):
     """start, start + step, … up to ``stop`` inclusive: the one grid rule of every range the CLI and the
     system files accept (sweeps, frequencies, pressures, speeds)."""
-    import math
-
-    import numpy as np
-
-    from components.errors import InputError
 
     if not (all(math.isfinite(float(x)) for x in (start, stop, step)) and step != 0 and (stop - start) / step >= 0):
         raise InputError(f"{what}: start {start:g}, stop {stop:g}, step {step:g}: the step must be non-zero and lead "
@@ -193,7 +188,6 @@ def linear_range(start: float, stop: float, step: float, what: str, limit: int =
 
 def parse_range(text: str, what: str, limit: int = 200_000):
     """``START:STOP:STEP`` → :func:`linear_range`."""
-    from components.errors import InputError
 
     try:
         start, stop, step = (float(x) for x in str(text).split(":"))
@@ -204,7 +198,6 @@ def parse_range(text: str, what: str, limit: int = 200_000):
 
 def frequency_grid(fmin: float, fmax: float, df: float, what: str = "frequencies"):
     """Frequencies [Hz] fmin … fmax in steps df > 0, fmin ≥ 0."""
-    from components.errors import InputError
 
     if not (fmin >= 0 and df > 0):
         raise InputError(f"{what}: need fmin ≥ 0 and a step > 0 (got fmin {fmin:g}, step {df:g})")
@@ -215,7 +208,6 @@ def check_point_budget(n_points: int, spec, n_params: int, what: str) -> None:
     """Refuse, before any sample or point is made, a study whose points and their results (power per path,
     line and load, targets' pressure) would not fit in :func:`memory_limit_bytes` — e.g. ``--samples
     100000000000`` (745 GiB of samples alone)."""
-    from components.errors import InputError
 
     n_f, n_loads = len(spec.frequencies), max(len(spec.loads), 1)
     n_targets = len(getattr(spec.components[spec.receiver].ntf, "targets", []) or []) if spec.receiver else 0

@@ -10,16 +10,20 @@ Examples
 """
 from __future__ import annotations
 
+import os
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from components.contract import HasValidity, outputs_of, valid_range
 from components import checks
+from components.contract import HasValidity, outputs_of, valid_range
 from components.coupling import PLACEMENT_PARAMS, Coupling, Response, path_names
-from components.errors import InputError
+from components.errors import InputError, UCIWarning
+from components.tpa import contributions
 
-from .system import SystemSpec, load_system
+from .registry import make_component, model_ntf
+from .system import ModelNTF, SystemSpec, load_system
 
 
 @dataclass
@@ -77,7 +81,6 @@ class SystemResult:
         """(p, c): the pressure phasors p (n_f, n_targets, n_loads) [Pa] at the receiver's NTF targets and
         the contribution of every receiver interface DOF c (n_f, n_targets, 6 n_paths, n_loads), p = Σ c
         (:func:`components.tpa.contributions`)."""
-        from components.tpa import contributions
 
         if self.ntf is None:
             raise InputError(f"receiver {self.receiver!r} has no noise transfer functions (ntf = \"FILE\")")
@@ -177,9 +180,6 @@ class System:
         """A suspicious input: an :class:`InputError` when the system is ``strict``, else a UCIWarning."""
         if self.spec.strict:
             raise InputError(msg)
-        import warnings
-
-        from components.errors import UCIWarning
 
         warnings.warn(msg + consequence, UCIWarning, stacklevel=3)
 
@@ -284,11 +284,8 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
     files); ``fmu_dir``: run the built-in components through their FMUs (``uci build --system``);
     ``strict``: non-reciprocal or active component data is an error (as ``strict = true`` in the file);
     ``targets``: evaluate only these of the receiver's targets (as ``targets = [...]`` in the file)."""
-    import os
 
     from tqdm import tqdm
-
-    from .registry import make_component
 
     spec = load_system(system)
     spec.strict = bool(spec.strict or strict)
@@ -296,8 +293,6 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
         from .system import select_targets
 
         select_targets(spec.components, spec.receiver, list(targets), f"{spec.path}: --targets")
-    from .registry import model_ntf
-    from .system import ModelNTF
 
     ntf = spec.components[spec.receiver].ntf
     if ntf is not None and not isinstance(ntf, ModelNTF):  # a table must cover the lines: refused before any build

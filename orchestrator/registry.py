@@ -6,13 +6,18 @@ cache (:mod:`orchestrator.cache`). :func:`shipped_parts` names the parts ``uci b
 """
 from __future__ import annotations
 
+import json
+
 from components.contract import outputs_of
 from components.errors import InputError
+from components.formats import read_component
 from components.parts import BUILTIN
 from components.parts.base import take
 from components.parts.cross_structure import PARTS as TEST_STRUCTURE_PARTS
+from fmus.model_description import build_record
 
 from .cache import cached
+from .system import ModelNTF, load_system
 
 
 def make_builtin(kind: str, parameters: dict, name: str):
@@ -55,7 +60,6 @@ def make_builtin_recorded(kind: str, parameters: dict, name: str):
 
 def _plain(values: dict) -> dict:
     """Build parameters as JSON values (tuples as lists), so that a record read back compares equal."""
-    import json
 
     return json.loads(json.dumps(values, default=repr))
 
@@ -66,7 +70,6 @@ def fmu_parameters(spec, fmu_path: str, where: str) -> dict:
     value, or its default where the file gives none. A build parameter the FMU cannot take (geometry, mesh,
     rubber model …) that differs from the one it was built with, another model, or an FMU without a build
     record is refused, naming the component and parameter."""
-    from fmus.model_description import build_record
 
     name = spec.name
     try:
@@ -109,7 +112,6 @@ def make_component(spec):
         from fmus.workers import RemoteFMU
 
         return RemoteFMU(spec.fmu, spec.parameters, name=spec.name)
-    from components.formats import read_component
 
     comp = read_component(spec.file, f"component {spec.name!r}")
     comp.name = spec.name
@@ -121,7 +123,6 @@ def make_component(spec):
 def model_ntf(spec, components: dict) -> None:
     """Tabulate a receiver's ``ntf = "model"`` on the system's lines from its built-in acoustic model (the
     receiver itself, or — when it runs as an FMU — the same built-in part from the cache)."""
-    from .system import ModelNTF
 
     c = spec.components[spec.receiver]
     if not isinstance(c.ntf, ModelNTF):
@@ -138,7 +139,6 @@ def shipped_parts(quick: bool = False) -> dict[str, tuple[str, dict]]:
     """{name: (kind, parameters)} of the parts ``uci build`` makes without names: the seven substructures of
     the test structure, the suspension's link arm, bushing and car body, and the rim and tyre of
     ``rim_suspension`` (``quick``: coarse meshes)."""
-    from .system import load_system
 
     suspension, rims = load_system("suspension").components, load_system("rim_suspension").components
     parts = {p: ("cross_structure", {"part": p, **({"mesh_size": 0.02} if quick else {})}) for p in TEST_STRUCTURE_PARTS}

@@ -10,7 +10,9 @@ import numpy as np
 from components.contract import DOF_NAMES
 
 from .io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
+from .model import build_system
 from .plotting import pyplot
+from .targets import bands as share_bands
 
 
 def write_results(out: str, model, res) -> list[str]:
@@ -47,7 +49,6 @@ def write_results(out: str, model, res) -> list[str]:
             for n, F in res.interface_forces().items():  # F = D′U + T′ on each component, global axes
                 h[f"interface_force/{n}"] = F
     # share of the power through each path over the whole band and over 400–500 Hz (thesis Fig 5.5)
-    from .targets import bands as share_bands
 
     bands = share_bands(f)
     rows = []
@@ -116,7 +117,6 @@ def run_system(system: str, out: str, fmu_dir: str | None = None, progress: bool
                strict: bool = False, targets=None) -> list[str]:
     """``uci run``: evaluate a system (file or shipped name) and write its result files; returns the
     report lines. ``targets``: a subset of the receiver's targets."""
-    from .model import build_system
 
     model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict, targets=targets)
     try:

@@ -12,14 +12,27 @@
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 
 import numpy as np
 
-from components.contract import DOF_NAMES, Tabulated, valid_range
+from components import checks
+from components.acceptance import Finding, check_part
+from components.contract import DOF_NAMES, Tabulated, interface_metadata, valid_range
 from components.errors import InputError, UCIError
+from components.formats import load_component, partner, read_component
+from components.formats.agreement import Agreement, file_sha256, read_agreement
+from components.formats.atomic import atomic_path
+from components.formats.tables import read_csv, read_hdf5, read_uff58, write_hdf5
+from components.values import integer, read_csv_rows
+from fmus.model_description import provenance_record
+from fmus.variables import FREQUENCY, stiffness_unit
 
 from .io import all_or_nothing, prepare_output_folder, save_figure, write_csv
+from .plotting import pyplot
+from .registry import make_component
+from .system import load_system, resolve
 
 #: input file types :func:`wrap` reads, by extension
 MATRIX_TYPES = {".npz": "npz", ".mtx": "matrix-market", ".op4": "op4", ".pch": "dmig", ".bdf": "dmig",
@@ -38,13 +51,6 @@ def export_agreement(system: str, component: str, out: str, reference: bool = Fa
     ``component`` of ``system`` — its interfaces in its own frame, the system's lines, the load cases the
     system applies to it, free or grounded (from the OEM's own D(0)); with ``reference`` the OEM's D(ω) of
     the part on the agreed lines beside it (``FILE_reference.h5``)."""
-    from components import checks
-    from components.contract import interface_metadata
-    from components.formats.agreement import Agreement, file_sha256
-    from components.formats.tables import write_hdf5
-
-    from .registry import make_component
-    from .system import load_system, resolve
 
     if not str(out).endswith(".toml"):
         raise InputError(f"--out {out}: an agreement's file name ends in .toml")
@@ -103,7 +109,6 @@ def read_map(path, agreement, columns) -> list:
     """A DOF map (CSV): one row per interface DOF, columns ``interface``, ``dof`` (ux … rz) and ``columns``
     (``row``: the 0-based matrix row; ``grid`` and ``component``: a Nastran DOF, component 1–6) — the 6n
     agreed DOFs each exactly once. Returns the values of ``columns`` in the agreement's DOF order."""
-    from components.values import integer, read_csv_rows
 
     rows = read_csv_rows(path)
     need = {"interface", "dof", *columns}
@@ -136,9 +141,6 @@ def read_map(path, agreement, columns) -> list:
 def read_supplier_model(path: str, agreement, mass=None, damping=None, eta=None, matrices=None, dof_map=None):
     """The supplier's model in ``path`` as a component with the agreement's interfaces (see :func:`wrap`);
     returns (component, input type, table lines or None)."""
-    from components.formats import load_component
-    from components.formats import partner
-    from components.formats.tables import read_csv, read_hdf5, read_uff58
 
     kind = _input_type(path)
     name, interfaces = agreement.component, agreement.interfaces
@@ -208,13 +210,8 @@ def read_supplier_model(path: str, agreement, mass=None, damping=None, eta=None,
 
 @all_or_nothing
 def _wrap_into(path, agreement, out, native, mass, damping, eta, matrices, dof_map) -> list[str]:
-    from components.acceptance import check_part
-    from components.formats.agreement import file_sha256, read_agreement
-    from components.formats.tables import read_hdf5
 
-    from fmus.build import build_fmu
-
-    from fmus.build import package_version
+    from fmus.build import build_fmu, package_version
 
     a = read_agreement(agreement)
     try:
@@ -256,7 +253,6 @@ def wrap(path: str, agreement: str, out: str, native: bool = False, mass=None, d
         raise InputError(f"--out {out}: an FMU's file name ends in .fmu")
     if os.path.isdir(out):
         raise InputError(f"--out {out}: is a folder; give the FMU's file name")
-    from components.formats.agreement import read_agreement
 
     name = read_agreement(agreement).component
     if os.path.basename(out) != f"{name}.fmu":
@@ -266,7 +262,6 @@ def wrap(path: str, agreement: str, out: str, native: bool = False, mass=None, d
 
 
 def _reference_file(a) -> str:
-    from components.formats.agreement import file_sha256
 
     path = a.reference_path()
     if not os.path.isfile(path):
@@ -304,8 +299,6 @@ def _open_part(path: str, agreement):
 def _fmu_findings(path, agreement) -> list[tuple]:
     from fmpy.validation import validate_fmu
 
-    from fmus.model_description import provenance_record
-
     out = []
     try:
         problems = validate_fmu(path)
@@ -334,11 +327,8 @@ def _fmu_findings(path, agreement) -> list[tuple]:
 def _unit_finding(path) -> tuple:
     """The units the FMU declares for its frequency and D against the contract's (Hz; N/m, N/rad, N.m/m,
     N.m/rad by DOF pair): a wrong one fails, none declared is information (the contract is SI)."""
-    import re
 
     from fmpy import read_model_description
-
-    from fmus.variables import FREQUENCY, stiffness_unit
 
     try:
         variables = read_model_description(path).modelVariables
@@ -363,8 +353,6 @@ def _unit_finding(path) -> tuple:
 
 def _own_agreement(part, table_lines):
     """Without an agreement: the part's own interfaces over its own range (at most 1000 lines, 1 Hz)."""
-    from components.contract import interface_metadata
-    from components.formats.agreement import Agreement
 
     if table_lines is not None:
         lo, hi = float(table_lines[0]), float(table_lines[-1])
@@ -380,9 +368,6 @@ def _own_agreement(part, table_lines):
 
 @all_or_nothing
 def _check_into(path, agreement, against, out, verdict: dict) -> list[str]:
-    from components.acceptance import Finding, check_part
-    from components.formats import read_component
-    from components.formats.agreement import read_agreement
 
     a = read_agreement(agreement) if agreement else None
     part, kind, lines = _open_part(os.fspath(path), a)
@@ -431,9 +416,6 @@ def check(path: str, agreement: str | None = None, against: str | None = None, o
 
 def _report(result, path, agreement, against, out) -> None:
     """check.md, check_lines.csv and the two plots."""
-    from components.formats.atomic import atomic_path
-
-    from .plotting import pyplot
 
     mark = {True: "pass", False: "**FAIL**", None: "info"}
     md = [f"# Acceptance of `{os.path.basename(path)}`", "",

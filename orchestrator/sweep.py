@@ -16,17 +16,28 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import pickle
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
 from components.contract import HasVariants
 from components.coupling import PLACEMENT_PARAMS, path_names
-from components.errors import InputError
-
+from components.errors import InputError, complex_discard_is_an_error
 from components.tpa import spl_db
 
-from .io import all_or_nothing, atomic_path, final_path, parse_range
+from .io import (
+    all_or_nothing,
+    atomic_path,
+    check_point_budget,
+    final_path,
+    parse_range,
+    prepare_output_folder,
+    save_figure,
+)
+from .model import build_system
+from .plotting import pyplot
+from .system import load_system
 from .variants import Variants
 
 
@@ -179,11 +190,8 @@ def _stop(ex) -> None:
 
 
 def _init_worker(model_bytes, parent_pid):
-    import pickle
 
     from fmus.workers import die_with_parent, one_blas_thread
-
-    from components.errors import complex_discard_is_an_error
 
     die_with_parent(parent_pid)  # a killed sweep leaves no workers behind
     one_blas_thread()
@@ -197,7 +205,6 @@ def _local_chunk(points):
 
 
 def _dask_chunk(model, points):
-    from components.errors import complex_discard_is_an_error
 
     complex_discard_is_an_error()  # in the Dask worker too
     return evaluate_points(model, points)
@@ -247,7 +254,6 @@ def _checkpoint_folder(out: str, key: str, create: bool = True) -> str:
 def run_points(model, points: list[dict], out: str, scheduler: str | None = None, chunk_size: int = 8,
                workers: int | None = None, progress: bool = True) -> dict:
     """Evaluate all points in chunks; returns the stacked results (see :func:`evaluate_points`)."""
-    import pickle
 
     from tqdm import tqdm
 
@@ -328,9 +334,6 @@ def write_outputs(out, model, varies, points, res) -> list[str]:
     """sweep.csv (long form), sweep.h5 and sweep.png of :func:`run_points`' results."""
     import h5py
 
-    from .io import save_figure
-    from .plotting import pyplot
-
     plt = pyplot()
     f = model.f_hz
     loads = [ld.name for ld in model.spec.loads]
@@ -400,12 +403,8 @@ def run_sweep(system: str, vary: list[str], out: str, fmu_dir: str | None = None
               workers: int | None = None, chunk_size: int = 8, progress: bool = True, strict: bool = False) -> list[str]:
     """``uci sweep``: the full-factorial grid of the ``vary`` ranges (``COMPONENT.PARAM=START:STOP:STEP``),
     checkpointed in ``out``; returns the report lines."""
-    from .io import prepare_output_folder
-    from .model import build_system
 
     varies = [parse_vary(v) for v in vary]
-    from .io import check_point_budget
-    from .system import load_system
 
     n = float(np.prod([float(len(v)) for _, _, v in varies]))
     check_point_budget(n, load_system(system), len(varies),  # the grid's product, before a point is made

@@ -30,9 +30,13 @@ from importlib import resources
 import numpy as np
 
 from components.coupling import Placement, check_angles
-from components.values import number, numbers
 from components.errors import InputError
 from components.parts import BUILTIN, HasAcousticModel
+from components.tpa import unique_targets
+from components.values import number, numbers
+from fmus.ssp import read_system
+
+from .io import frequency_grid
 
 
 @dataclass
@@ -126,9 +130,9 @@ def check_name(name, what: str, where: str) -> str:
     return name
 
 
+from . import schema  # noqa: E402
 from .pins import check_fmu_folder as _check_fmu_folder  # noqa: E402
 from .pins import check_pin as _check_pin  # noqa: E402  (one pin rule for files, FMUs and archives)
-from . import schema  # noqa: E402
 from .schema import check_keys  # noqa: E402
 
 
@@ -216,7 +220,6 @@ def _frequencies(fr, where: str) -> np.ndarray:
     if missing:
         raise InputError(f"{where}: [frequencies] needs numbers start, stop, step (Hz); missing {missing}")
     f0, f1, df = (number(fr[k], f"{where}: [frequencies] {k}") for k in ("start", "stop", "step"))
-    from .io import frequency_grid
 
     return frequency_grid(f0, f1, df, f"{where}: [frequencies]")
 
@@ -365,7 +368,6 @@ def select_targets(comps: dict, receiver: str, targets: list, where: str) -> Non
     """Restrict the receiver's NTFs to ``targets`` (the system file's ``targets``, ``uci run --targets``):
     valid names, none twice, each one the receiver's — from all of its NTFs (a table's or its model's), so
     ``--targets`` may name one the system file's ``targets`` left out."""
-    from components.tpa import unique_targets
 
     for t in targets:
         check_name(t, "target", where)
@@ -384,12 +386,10 @@ def select_targets(comps: dict, receiver: str, targets: list, where: str) -> Non
 
 def _from_ssp(path) -> SystemSpec:
     """The system stored in an SSP archive (its FMUs, their bound parameters, placements, pairs, loads)."""
-    from fmus.ssp import read_system
 
     if not os.path.isfile(path):
         raise InputError(f"{path}: no such file")
     s = read_system(path)
-    from .io import frequency_grid
 
     freqs = frequency_grid(*s["frequencies"], f"{path}: frequencies")
     comps = {}

@@ -270,3 +270,55 @@ def test_no_capability_is_found_by_probing():
                     and len(node.args) >= 2 and isinstance(node.args[1], ast.Constant) and node.args[1].value in members):
                 probes.append(f"{name}:{node.lineno} {node.func.id}(…, {node.args[1].value!r})")
     assert not probes, f"capability probes (declare a protocol in components.contract instead): {probes}"
+
+
+#: libraries imported where they are used, not at module top: optional extras, or costly enough to import that
+#: ``uci --help`` and the FMU runtimes should not pay for them
+HEAVY = ("h5py", "matplotlib", "tqdm", "distributed", "dask", "scipy.stats", "scipy.optimize", "pyuff", "pyyeti",
+         "meshio", "fmpy", "pythonfmu", "threadpoolctl", "multiprocessing", "jsonschema")
+
+
+def test_imports_sit_at_module_top_unless_they_are_heavy():
+    """An import inside a function is for a heavy library (HEAVY) or a project module that imports one at its
+    top, or for the CLI's command dispatch; anything else goes at the module's top, once."""
+    mods = _modules()
+
+    def heavy_name(n):
+        return any(n == h or n.startswith(h + ".") for h in HEAVY)
+
+    def top_level(m):
+        tree = ast.parse(open(mods[m], encoding="utf-8").read())
+        top = [s for s in tree.body if isinstance(s, (ast.Import, ast.ImportFrom))]
+        top += [s for t in tree.body if isinstance(t, ast.Try) for s in t.body if isinstance(s, (ast.Import, ast.ImportFrom))]
+        return tree, top
+
+    def names(node, m):
+        if isinstance(node, ast.Import):
+            return [a.name for a in node.names]
+        base = node.module or ""
+        if node.level:
+            pkg = (m if mods[m].endswith("__init__.py") else m.rpartition(".")[0]).split(".")
+            base = ".".join(pkg[: len(pkg) - node.level + 1] + ([base] if base else []))
+        return [base] + [f"{base}.{a.name}" for a in node.names]
+
+    memo = {}
+
+    def heavy(m, seen=()):
+        if m not in mods:
+            return heavy_name(m)
+        if m not in memo:
+            memo[m] = m not in seen and any(heavy_name(n) or (n in mods and heavy(n, seen + (m,)))
+                                             for s in top_level(m)[1] for n in names(s, m))
+        return memo[m]
+
+    bad = []
+    for m in mods:
+        if m == "orchestrator.cli":
+            continue
+        tree, _ = top_level(m)
+        for fn in ast.walk(tree):
+            if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                for s in fn.body:
+                    if isinstance(s, (ast.Import, ast.ImportFrom)) and not any(heavy(n) for n in names(s, m)):
+                        bad.append(f"{m}:{s.lineno}")
+    assert not bad, f"imports inside functions of light modules: {bad}"

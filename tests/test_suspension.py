@@ -15,7 +15,12 @@ from components.parts import car_body, link_arm
 from components.reduction import exact_dynamic_stiffness, reduce_uci
 
 from suspension_rig import (  # noqa: F401  (fixtures: model needs base_model needs system_file)
-    _rel, base_model, COARSE, model, nominal, system_file,
+    COARSE,
+    _rel,
+    base_model,
+    model,
+    nominal,
+    system_file,
 )
 
 
@@ -99,17 +104,14 @@ def test_per_dof_power_can_be_negative_while_total_is_positive(nominal):
 
 def test_rotation_about_own_axis_and_180_degree_tilt(model, nominal):
     base = dict(model.placements)
-    try:
-        model.set_parameter("bushing1", "angle_z", 37.0)  # bushing 1's axis is global z
-        assert _rel(model.evaluate().power_total, nominal.power_total) < 1e-9
-        model.placements = dict(base)
-        model.set_parameter("bushing1", "angle_x", 180.0)  # mid-plane-symmetric bushing: a 180° tilt is 0°
-        assert _rel(model.evaluate().power_total, nominal.power_total) < 1e-9
-        model.placements = dict(base)
-        model.set_parameter("bushing1", "angle_x", 45.0)  # but a 45° tilt matters
-        assert _rel(model.evaluate().power_total, nominal.power_total) > 0.05
-    finally:
-        model.placements = base
+    model.set_parameter("bushing1", "angle_z", 37.0)  # bushing 1's axis is global z
+    assert _rel(model.evaluate().power_total, nominal.power_total) < 1e-9
+    model.placements = dict(base)
+    model.set_parameter("bushing1", "angle_x", 180.0)  # mid-plane-symmetric bushing: a 180° tilt is 0°
+    assert _rel(model.evaluate().power_total, nominal.power_total) < 1e-9
+    model.placements = dict(base)
+    model.set_parameter("bushing1", "angle_x", 45.0)  # but a 45° tilt matters
+    assert _rel(model.evaluate().power_total, nominal.power_total) > 0.05
 
 
 def test_orientation_changes_power_by_large_factors(model):
@@ -135,20 +137,16 @@ def test_orientation_study_does_not_depend_on_how_the_nominal_orientation_is_wri
     from orchestrator.studies import orientation
     from orchestrator.sweep import evaluate_points
 
-    base = dict(model.placements)
     angles = np.array([20.0, 95.0, 160.0])
-    try:
-        pts, labels = orientation.points(model, angles)
-        ref = evaluate_points(model, pts)
-        p2 = model.placements["bushing2"]
-        for comp, ang in (("bushing1", [0.0, 0.0, 90.0]), ("bushing2", angles_of(p2.R @ rotation([0.0, 0.0, 37.0])))):
-            model.set_parameters(comp, dict(zip(("angle_x", "angle_y", "angle_z"), map(float, ang))))
-        assert not np.allclose(model.placements["bushing2"].angles_deg, p2.angles_deg)
-        pts2, labels2 = orientation.points(model, angles)
-        assert labels2 == labels
-        got = evaluate_points(model, pts2)
-    finally:
-        model.placements = base
+    pts, labels = orientation.points(model, angles)
+    ref = evaluate_points(model, pts)
+    p2 = model.placements["bushing2"]
+    for comp, ang in (("bushing1", [0.0, 0.0, 90.0]), ("bushing2", angles_of(p2.R @ rotation([0.0, 0.0, 37.0])))):
+        model.set_parameters(comp, dict(zip(("angle_x", "angle_y", "angle_z"), map(float, ang))))
+    assert not np.allclose(model.placements["bushing2"].angles_deg, p2.angles_deg)
+    pts2, labels2 = orientation.points(model, angles)
+    assert labels2 == labels
+    got = evaluate_points(model, pts2)
     for key in ("power_total", "power_path"):
         assert _rel(got[key], ref[key]) < 1e-9, key
 
@@ -167,22 +165,17 @@ def test_condensed_re_evaluation_equals_the_full_solve(model):
     pts = [{("bushing2", "angle_z"): 40.0}, {("car", "loss_scale"): 0.5}, {("bushing2", "angle_z"): 70.0},
            {("bushing1", "angle_x"): 25.0, ("bushing2", "angle_y"): 100.0}, {("bushing2", "angle_z"): 40.0},
            {("bushing1", "angle_x"): 10.0, ("car", "loss_scale"): 2.0}]
-    try:
-        model.ntf = NoiseTransferFunctions(f, ["driver_ear"], ["mount1", "mount2"], H)
-        fast, full = evaluate_points(model, pts), evaluate_points(model, pts, condense=False)
-        for k in full:
-            assert _rel(fast[k], full[k]) < 1e-10, k
-        assert _rel(fast["power_total"][0], fast["power_total"][4]) == 0  # the body's loss reset between
-        from orchestrator.variants import Variants
+    model.ntf = NoiseTransferFunctions(f, ["driver_ear"], ["mount1", "mount2"], H)
+    fast, full = evaluate_points(model, pts), evaluate_points(model, pts, condense=False)
+    for k in full:
+        assert _rel(fast[k], full[k]) < 1e-10, k
+    assert _rel(fast["power_total"][0], fast["power_total"][4]) == 0  # the body's loss reset between
+    from orchestrator.variants import Variants
 
-        cond = Variants(model, ["bushing2"])
-        model.set_parameters("car", {"loss_scale": 0.7})
-        with pytest.raises(ModelError, match="stale: fixed component.*car"):
-            cond.evaluate([{"bushing2": model.placements["bushing2"]}])
-    finally:
-        model.ntf = None
-        model.set_parameters("car", {"loss_scale": 1.0})
-    assert model.components["car"].tunable_parameters() == {"loss_scale": 1.0}
+    cond = Variants(model, ["bushing2"])
+    model.set_parameters("car", {"loss_scale": 0.7})
+    with pytest.raises(ModelError, match="stale: fixed component.*car"):
+        cond.evaluate([{"bushing2": model.placements["bushing2"]}])
 
 
 def test_rubber_variants_equal_direct_evaluation(model):
@@ -206,19 +199,17 @@ def test_rubber_variants_equal_direct_evaluation(model):
     pts.append({("bushing2", "loss_scale"): 0.9})  # bushing 1 back to its own rubber in between
     fast = evaluate_points(model, pts)["power_total"]
     base = dict(model.placements)
-    try:
-        for k, pt in enumerate(pts):
-            model.placements = dict(base)
-            for b in p0:
-                model.set_parameters(b, dict(p0[b], **{p: v for (c, p), v in pt.items() if c == b and p in p0[b]}))
-                for (c, p), v in pt.items():
-                    if c == b and p not in p0[b]:
-                        model.set_parameter(b, p, v)
-            assert _rel(fast[k], model.evaluate(check=False).power_total) < 1e-10, k
-    finally:
-        model.placements = base
+    for k, pt in enumerate(pts):
+        model.placements = dict(base)
         for b in p0:
-            model.set_parameters(b, p0[b])
+            model.set_parameters(b, dict(p0[b], **{p: v for (c, p), v in pt.items() if c == b and p in p0[b]}))
+            for (c, p), v in pt.items():
+                if c == b and p not in p0[b]:
+                    model.set_parameter(b, p, v)
+        assert _rel(fast[k], model.evaluate(check=False).power_total) < 1e-10, k
+    model.placements = base  # set back by hand: the parameters' round trip must leave no trace
+    for b in p0:
+        model.set_parameters(b, p0[b])
     assert np.array_equal(model.evaluate().power_total, before)
     for b, D in D_before.items():
         assert np.array_equal(model.components[b].dynamic_stiffness(model.f_hz)[0], D)
@@ -274,11 +265,9 @@ def test_loss_sensitivity_points_scale_the_receiver_damping(model, tmp_path):
     assert len(pts) == 2 * 8 and {lb[2] for lb in labels} == {0.02, 0.05}
     assert pts[0][("car", "loss_scale")] == pytest.approx(0.5)
     car, f = model.components["car"], np.array([60.0, 150.0, 420.0])
-    try:
-        car.set_parameters({"loss_scale": 0.5})
-        D_half = car.dynamic_stiffness(f)[0]
-    finally:
-        car.set_parameters({"loss_scale": 1.0})
+    car.set_parameters({"loss_scale": 0.5})
+    D_half = car.dynamic_stiffness(f)[0]
+    car.set_parameters({"loss_scale": 1.0})  # the points below set η / η_built from the built body
     built = car_body.make({"mesh_size": [0.05, 0.025, 0.025], "loss_factor": 0.02}, "car")
     assert _rel(D_half, built.dynamic_stiffness(f)[0]) < 1e-8
     res = evaluate_points(model, pts)
@@ -301,11 +290,8 @@ def test_target_contributions_add_up_as_phasors(model, nominal):
     f = model.f_hz
     rng = np.random.default_rng(5)
     H = 1e-2 * (rng.normal(size=(len(f), 2, 12)) + 1j * rng.normal(size=(len(f), 2, 12)))
-    try:
-        model.ntf = NoiseTransferFunctions(f, ["driver_ear", "rear"], ["mount2", "mount1"], H)
-        res = model.evaluate()
-    finally:
-        model.ntf = None
+    model.ntf = NoiseTransferFunctions(f, ["driver_ear", "rear"], ["mount2", "mount1"], H)
+    res = model.evaluate()
     p, c = res.target_pressure()
     assert np.abs(c.sum(axis=2) - p).max() <= 1e-13 * np.abs(p).max()
     F = res.interface_forces()["car"]  # the body sits at the origin unturned: its axes are the global ones
@@ -326,43 +312,39 @@ def test_targets_in_sweeps_and_the_orientation_study(model, tmp_path):
     rng = np.random.default_rng(3)
     H = 1e-2 * (rng.normal(size=(len(f), 1, 12)) + 1j * rng.normal(size=(len(f), 1, 12)))
     pts = [{("bushing2", "angle_z"): a} for a in (0.0, 40.0)]
-    try:
-        model.ntf = NoiseTransferFunctions(f, ["driver_ear"], ["mount1", "mount2"], H)
-        res = sweep.run_points(model, pts, str(tmp_path / "s"), chunk_size=1, workers=1, progress=False)
-        model.set_parameter("bushing2", "angle_z", 40.0)
-        direct = model.evaluate().target_pressure()[0]
-        model.set_parameter("bushing2", "angle_z", 0.0)
-        assert np.abs(res["target_pressure"][1] - direct).max() <= 1e-12 * np.abs(direct).max()
-        model.ntf = NoiseTransferFunctions(f, ["driver_ear"], ["mount1", "mount2"], 2 * H)
-        again = sweep.run_points(model, pts, str(tmp_path / "s"), chunk_size=1, workers=1, progress=False)
-        assert np.allclose(again["target_pressure"], 2 * res["target_pressure"])
-        files = sweep.write_outputs(str(tmp_path), model, [("bushing2", "angle_z", None)], pts, again)
-        assert "sweep.csv" in files
-        with open(tmp_path / "sweep.csv") as fh:
-            rows = list(csv.DictReader(fh))
-        assert np.isclose(float(rows[1]["spl_driver_ear_db"]), spl_db(again["target_pressure"][0, 1, 0, 0]))
-        opts, labels = orientation.points(model, angles=[0.0, 45.0])
-        ores = sweep.run_points(model, opts, str(tmp_path / "o"), chunk_size=4, workers=1, progress=False)
-        files = orientation.write_outputs(str(tmp_path / "o"), model, labels, ores, model.evaluate())
-        assert "orientation_targets.csv" in files
-        with open(tmp_path / "o" / "orientation_targets.csv") as fh:
-            assert len(list(csv.DictReader(fh))) == len(opts) * 2  # points × loads, one target
-    finally:
-        model.ntf = None
+    model.ntf = NoiseTransferFunctions(f, ["driver_ear"], ["mount1", "mount2"], H)
+    res = sweep.run_points(model, pts, str(tmp_path / "s"), chunk_size=1, workers=1, progress=False)
+    model.set_parameter("bushing2", "angle_z", 40.0)
+    direct = model.evaluate().target_pressure()[0]
+    model.set_parameter("bushing2", "angle_z", 0.0)
+    assert np.abs(res["target_pressure"][1] - direct).max() <= 1e-12 * np.abs(direct).max()
+    model.ntf = NoiseTransferFunctions(f, ["driver_ear"], ["mount1", "mount2"], 2 * H)
+    again = sweep.run_points(model, pts, str(tmp_path / "s"), chunk_size=1, workers=1, progress=False)
+    assert np.allclose(again["target_pressure"], 2 * res["target_pressure"])
+    files = sweep.write_outputs(str(tmp_path), model, [("bushing2", "angle_z", None)], pts, again)
+    assert "sweep.csv" in files
+    with open(tmp_path / "sweep.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert np.isclose(float(rows[1]["spl_driver_ear_db"]), spl_db(again["target_pressure"][0, 1, 0, 0]))
+    opts, labels = orientation.points(model, angles=[0.0, 45.0])
+    ores = sweep.run_points(model, opts, str(tmp_path / "o"), chunk_size=4, workers=1, progress=False)
+    files = orientation.write_outputs(str(tmp_path / "o"), model, labels, ores, model.evaluate())
+    assert "orientation_targets.csv" in files
+    with open(tmp_path / "o" / "orientation_targets.csv") as fh:
+        assert len(list(csv.DictReader(fh))) == len(opts) * 2  # points × loads, one target
 
 
 def test_undamped_system_and_single_line_reports(model, tmp_path):
     """A system without any damping is flagged (its power is zero, its resonances singular); a one-line run
     reports P at that line, not a zero integral with nan shares."""
-    from components.errors import UCIWarning
-    from orchestrator.results import run_system
-
     import warnings
     from dataclasses import replace
 
     from components.contract import interface_metadata
+    from components.errors import UCIWarning
     from components.formats.tables import TabulatedComponent
     from orchestrator.model import System
+    from orchestrator.results import run_system
 
     def tables(real):  # the model's parts as tables on its lines (the shared fixture is not touched)
         return {n: TabulatedComponent(n, interface_metadata(c.interfaces), model.f_hz,

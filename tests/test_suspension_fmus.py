@@ -8,8 +8,17 @@ import numpy as np
 import pytest
 
 from components.errors import InputError
+
 from suspension_rig import (  # noqa: F401  (fixtures: model needs base_model needs system_file)
-    _alive, base_model, _children, model, nominal, _rel, _slow_chunks, system_file, _wait_for_chunks,
+    _alive,
+    _children,
+    _rel,
+    _slow_chunks,
+    _wait_for_chunks,
+    base_model,
+    model,
+    nominal,
+    system_file,
 )
 
 
@@ -45,7 +54,6 @@ def test_fmus_equal_in_process(system_file, model, nominal, tmp_path, kind, monk
         model.set_parameter("bushing1", "rubber.G0", 0.8e6)
         assert _rel(m2.evaluate().power_total, model.evaluate().power_total) <= tol
     finally:
-        model.set_parameter("bushing1", "rubber.G0", 0.5e6)
         m2.close()
     # the workers remove the FMUs they unpacked
     assert set(glob.glob(os.path.join(scratch, "uci_fmu_*"))) <= unpacked

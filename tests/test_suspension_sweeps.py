@@ -11,7 +11,15 @@ import pytest
 from components.errors import InputError
 
 from suspension_rig import (  # noqa: F401  (fixtures: model needs base_model needs system_file)
-    _alive, base_model, _children, model, _rel, _slow_chunks, _sweep_cmd, system_file, _wait_for_chunks,
+    _alive,
+    _children,
+    _rel,
+    _slow_chunks,
+    _sweep_cmd,
+    _wait_for_chunks,
+    base_model,
+    model,
+    system_file,
 )
 
 
@@ -72,12 +80,9 @@ def test_sweep_checkpoints_follow_every_input(model, tmp_path):
     other_chunks = run_points(model, pts, out, chunk_size=2, workers=1, progress=False)
     assert np.array_equal(other_chunks["power_total"], first["power_total"])
     assert len(list((tmp_path / "s" / ".sweep").iterdir())) == 2
-    try:
-        model.set_parameters("car", {"loss_scale": 2.0})
-        changed = run_points(model, pts, out, chunk_size=1, workers=1, progress=False)
-        fresh = run_points(model, pts, str(tmp_path / "fresh"), chunk_size=1, workers=1, progress=False)
-    finally:
-        model.set_parameters("car", {"loss_scale": 1.0})
+    model.set_parameters("car", {"loss_scale": 2.0})
+    changed = run_points(model, pts, out, chunk_size=1, workers=1, progress=False)
+    fresh = run_points(model, pts, str(tmp_path / "fresh"), chunk_size=1, workers=1, progress=False)
     assert np.array_equal(changed["power_total"], fresh["power_total"])
     assert _rel(changed["power_total"], first["power_total"]) > 1e-2
     assert len(list((tmp_path / "s" / ".sweep").iterdir())) == 3

@@ -12,6 +12,7 @@ named node sets (indices into ``mesh.p``). Partner meshes are read by
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,7 +38,6 @@ MAX_CELLS = 250_000
 
 def max_elements(default: int) -> int:
     """The element limit of a generated mesh: ``UCI_MAX_ELEMENTS`` if set, else ``default``."""
-    import os
 
     text = os.environ.get("UCI_MAX_ELEMENTS")
     if text is None:

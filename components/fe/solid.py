@@ -26,6 +26,7 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sp
 import skfem
+from scipy.spatial import cKDTree
 from skfem.helpers import ddot, dot, sym_grad, trace
 
 from ..budget import check_memory
@@ -203,7 +204,6 @@ class FEModel:
 
     def nodes_at(self, points, tol: float | None = None) -> np.ndarray:
         """FE node indices at given coordinates (e.g. a partner's node list); error if any is off-mesh."""
-        from scipy.spatial import cKDTree
 
         points = np.atleast_2d(np.asarray(points, float))
         tol = tol if tol is not None else 1e-6 * self.size

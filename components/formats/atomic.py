@@ -3,6 +3,7 @@ interrupted or failed run never leaves a partial file behind."""
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
 import tempfile
 
@@ -33,7 +34,6 @@ def atomic_path(path: str | os.PathLike):
 
 def file_sha256(path) -> str:
     """The SHA-256 of a file's bytes (hex), read in 1 MiB blocks."""
-    import hashlib
 
     h = hashlib.sha256()
     with open(path, "rb") as fh:

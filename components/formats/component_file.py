@@ -24,6 +24,7 @@ from ..errors import InputError
 from ..parts import bushing, bushing_reduced
 from ..reduction.reduced_model import ARRAYS, ReducedModel
 from .atomic import atomic_path
+from .tables import read_hdf5
 
 FORMAT = "uci-component/1"
 #: the kinds with a file form of their own: (format, class)
@@ -130,7 +131,6 @@ def _check_blocks(path, arrays, nb: int) -> None:
 
 def read_component(path, where: str = ""):
     """A component from a file by its type: ``.npz`` (component file) or ``.h5``/``.hdf5`` (D(ω) table)."""
-    from .tables import read_hdf5
 
     path = os.fspath(path)
     where = f"{where}: " if where else ""

@@ -17,6 +17,7 @@ whichever way it was measured, with F the force *on the receiver* at its interfa
 """
 from __future__ import annotations
 
+import csv
 import json
 import os
 
@@ -25,6 +26,8 @@ import numpy as np
 from ..errors import InputError
 from ..tpa import DOF_NAMES, NoiseTransferFunctions
 from .atomic import atomic_path
+from .spectra import read_csv_rows
+from .uff import read_records
 
 
 def columns(targets, interfaces) -> list[str]:
@@ -69,7 +72,6 @@ def read_ntf_uff58(path, interface_nodes: dict, target_nodes: dict) -> NoiseTran
     interface node and direction (1–3 forces, 4–6 moments, signs from the direction codes), or measured
     reciprocally (reference at the target, response at the interface: read as the same p/F). Every target
     needs all six DOFs of every interface; the records' lines are kept as measured."""
-    from .uff import read_records
 
     path = os.fspath(path)
     records = read_records(path)
@@ -109,7 +111,6 @@ def read_ntf_uff58(path, interface_nodes: dict, target_nodes: dict) -> NoiseTran
 
 
 def _read_csv(path) -> NoiseTransferFunctions:
-    from .spectra import read_csv_rows
 
     rows = read_csv_rows(path)  # (a repeated column is refused there, for every CSV)
     if not rows or "frequency_hz" not in rows[0]:
@@ -172,7 +173,6 @@ def write_ntf(ntf: NoiseTransferFunctions, path) -> None:
         return
     if not path.lower().endswith(".csv"):
         raise InputError(f"{path}: write an NTF table as .csv or .h5")
-    import csv
 
     flat = ntf.H.reshape(len(ntf.f_hz), -1)
     with atomic_path(path) as tmp:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 
 import numpy as np
+from scipy.io import mmread
 
 from ..errors import InputError
 from ..reduction.dense import from_matrices
@@ -41,7 +42,6 @@ def from_npz(path, name: str, interfaces, interface_rows=None):
 
 def from_matrix_market(K_path, M_path, name: str, interfaces, K_eta_path=None, eta=None, interface_rows=None):
     """MatrixMarket files (``scipy.io.mmread``) for K, M and optionally K_η."""
-    from scipy.io import mmread
 
     mats = []
     for p in (K_path, M_path, K_eta_path):

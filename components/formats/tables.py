@@ -11,6 +11,8 @@ N·m/m, N·m/rad by DOF pair (translations first, per interface) and N, N·m for
 """
 from __future__ import annotations
 
+import csv
+import io
 import json
 import os
 from dataclasses import dataclass, field
@@ -113,8 +115,6 @@ def write_csv(component, f_hz, path, load=None) -> None:
             cols += [D[:, i, j].real, D[:, i, j].imag]
     for i in range(n):
         cols += [T[:, i].real, T[:, i].imag]
-    import csv
-    import io
 
     head = io.StringIO()
     csv.writer(head, lineterminator="").writerow(["frequency_hz"] + _csv_names(n))  # names hold commas: quoted

@@ -47,6 +47,7 @@ from ..fe.materials import STEEL
 from ..fe.mesh import box_union_mesh
 from ..fe.solid import FEModel
 from ..reduction.craig_bampton import Substructure, reduce_uci
+from ..tpa import NoiseTransferFunctions
 from .base import number, take
 
 # cabin_loss_factor: the cabin air with its trim, η = 2ζ with ζ = 5 % of critical for the low acoustic modes of
@@ -196,7 +197,6 @@ def ntf_targets(parameters: dict, name: str = "car") -> list[str]:
 def noise_transfer_functions(component, parameters: dict, f_hz, name: str = "car"):
     """The NTFs p/F from the body's mounts to its cabin's :data:`TARGETS_XY` at ``f_hz`` (``ntf = "model"``),
     from a body :func:`make` built with ``parameters``: the output of the body and its air coupled both ways."""
-    from ..tpa import NoiseTransferFunctions
 
     where = f"component {name!r}"
     p = take({k: v for k, v in parameters.items() if k in PARAMETERS}, PARAMETERS, where)

@@ -25,12 +25,14 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+import scipy.sparse.linalg as spla
 
 from ..errors import InputError
 from ..fe.interfaces import make_interface
 from ..fe.materials import ALUMINIUM, STEEL
 from ..fe.mesh import revolved_box_union_mesh
 from ..fe.solid import FEModel
+from ..fe.solvers import factorize, start_vector
 from ..reduction.craig_bampton import Substructure, reduce_uci
 from .base import take
 
@@ -367,9 +369,6 @@ def flange_stiffness(sub: Substructure, design: RimDesign, f_hz, angles_deg=None
     Fᵀu = Σ (φᵀF)² / (ω_n²(1 + iη) − ω²) + (FᵀK⁻¹F − Σ (φᵀF)²/ω_n²) / (1 + iη).
     Returns (n_f, n_angles) complex.
     """
-    import scipy.sparse.linalg as spla
-
-    from ..fe.solvers import factorize, start_vector
 
     m = sub.model
     d = design

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg as sla
 
 from .. import evaluation
 from ..contract import Interface, check_load_case
@@ -198,7 +199,6 @@ class ReducedModel:
         hit = self._cmodes
         if hit is not None and hit[0] == key:
             return hit[1]
-        import scipy.linalg as sla
 
         A = np.diag(self.omega2) + 1j * self.Se_ii
         mu, V = sla.eig(A)

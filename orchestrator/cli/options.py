@@ -1,6 +1,9 @@
 """Options shared by several commands."""
 from __future__ import annotations
 
+import argparse
+import re
+
 
 def progress(p) -> None:
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
@@ -20,8 +23,6 @@ def pin(p) -> None:
 
 def sha256_hex(text: str) -> str:
     """An argparse type: 64 hexadecimal digits."""
-    import argparse
-    import re
 
     if not re.fullmatch(r"[0-9a-fA-F]{64}", text):
         raise argparse.ArgumentTypeError(f"{text!r}: expected a SHA-256, 64 hexadecimal digits")
@@ -52,7 +53,6 @@ def seed(text: str) -> int:
 
 
 def _whole(text: str, least: int) -> int:
-    import argparse
 
     try:
         value = int(text)
@@ -65,7 +65,6 @@ def _whole(text: str, least: int) -> int:
 
 def float_list(text: str) -> list[float]:
     """``1,2.5,3`` → [1.0, 2.5, 3.0] (an argparse type: a bad list is a usage error naming the option)."""
-    import argparse
 
     try:
         values = [float(x) for x in str(text).split(",") if x.strip()]
@@ -79,8 +78,6 @@ def float_list(text: str) -> list[float]:
 def scheduler_address(text: str) -> str:
     """An argparse type: a dask.distributed scheduler address, ``PROTOCOL://HOST:PORT`` (tcp, tls, ucx, ws,
     wss, inproc) or ``HOST:PORT``."""
-    import argparse
-    import re
 
     if not re.fullmatch(r"(?:(?:tcp|tls|ucx|ws|wss)://)?(?:[A-Za-z0-9.\-]+|\[[0-9A-Fa-f:.]+\]):\d{1,5}/?"
                         r"|inproc://[\w.\-/]+", text):
@@ -99,7 +96,6 @@ def nonnegative_float(text: str) -> float:
 
 
 def _real(text: str, strict: bool) -> float:
-    import argparse
 
     try:
         value = float(text)

@@ -1,4 +1,6 @@
 """``uci tpa SYSTEM --source COMPONENT --indicators ... --out DIR``: blocked forces identified in situ."""
+import argparse
+
 from ..studies.blocked import run_study
 from . import options
 
@@ -9,7 +11,6 @@ def _names(text: str) -> list[str]:
 
 def _reg(text: str):
     """A number, or ``gcv`` (λ chosen per line by generalised cross-validation)."""
-    import argparse
 
     if str(text).lower() == "gcv":
         return "gcv"

@@ -16,13 +16,17 @@ SPL, direct vs predicted, the difference in dB), ``blocked_forces.png``.
 """
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
+from components.contract import DOF_NAMES
 from components.errors import InputError
 from components.tpa import band_level_db, identify_blocked_forces, relative_error, spl_db
 
 from .. import insitu
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
+from ..model import build_system
 from ..plotting import pyplot
 
 
@@ -51,7 +55,6 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
     """The in-situ blocked-force chain on ``system`` (see the module docstring); ``responses``: measured
     operational responses (:func:`read_responses`) instead of the synthesised ones; ``frfs``: measured
     indicator FRFs (:func:`read_frfs`) instead of the model's. Returns report lines."""
-    from ..model import build_system
 
     if not (np.isfinite(noise) and noise >= 0):
         raise InputError(f"--noise {noise!r}: a relative noise level ≥ 0 (0.01 = 1 % of each channel's RMS)")
@@ -145,7 +148,6 @@ def run_study(system: str, source: str, indicators, out: str, validate=(), noise
 
 def _dof_names(model, refs) -> list[str]:
     """Every DOF of the indicator references, as COMPONENT.INTERFACE.DOF."""
-    from components.contract import DOF_NAMES
 
     out = []
     for r in refs:
@@ -158,7 +160,6 @@ def _read_dof_table(path, option: str, dataset: str, columns_attr: str, columns:
     """{indicator DOF: (n_f, n_columns)} of an HDF5 table: ``frequency_hz`` (the system's lines), complex
     ``dataset`` (n_f, m, n_columns), attributes ``dofs`` (JSON list, the DOF of each row) and
     ``columns_attr`` (JSON list that must equal ``columns``); every mismatch is one message."""
-    import json
 
     import h5py
 

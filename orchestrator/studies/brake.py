@@ -7,11 +7,12 @@ import numpy as np
 from components import brake
 from components.errors import InputError
 from components.formats.spectra import read_csv_rows, read_spectra
+from components.tpa import spl_db as spl_peak
 
 from .. import insitu
 from ..io import all_or_nothing, parse_range, prepare_output_folder, save_figure, write_csv
+from ..model import build_system
 from ..plotting import pyplot as _plt
-
 
 #: the units an operating point may be given in: (name for the user, column-name suffix)
 UNITS = {"pressure": {"bar": "bar", "MPa": "MPa", "kPa": "kPa", "Pa": "Pa", "psi": "psi"},
@@ -222,9 +223,6 @@ def system_estimate_study(system: str, point: str, out: str, target: str | None 
     p/a transfer functions there (a unit force per direction, as a hammer test would; Eq 3.4 sums the
     directions in power), against the exact target pressure of the coupled system (every path and DOF,
     in phase): brake_estimate_system.csv/.png."""
-    from components.tpa import spl_db as spl_peak
-
-    from ..model import build_system
 
     model = build_system(system, progress=progress)
     try:

@@ -3,10 +3,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from components.checks import passivity, reciprocity
+from components.coupling import Placement, check_angles, rotate
 from components.errors import InputError
 from components.fe import rubber
+from components.parts.bushing import TERMS, Bushing
 
-from ..io import all_or_nothing
+from ..io import all_or_nothing, frequency_grid, parse_range, prepare_output_folder, save_figure, write_csv
 from ..plotting import pyplot
 
 COLUMNS = ("axial", "radial", "torsion", "conical")
@@ -50,10 +53,6 @@ def stiffness_table(inner_radius: float, outer_radius: float, length: float, out
                     progress: bool = True) -> list[str]:
     """``uci bushing``: the inner-sleeve driving-point terms vs frequency (bushing_stiffness.csv/.png);
     returns the report lines."""
-    from components.checks import passivity, reciprocity
-    from components.parts.bushing import TERMS, Bushing
-
-    from ..io import frequency_grid, prepare_output_folder, save_figure, write_csv
 
     plt = pyplot()
     material = material or rubber.default_rubber()
@@ -100,7 +99,6 @@ def rotated_stiffness(D, placement_deg, axis: str, angles_deg) -> np.ndarray:
     ``placement_deg`` and turned about global ``axis`` by each angle, as the orientation study does:
     R = R_axis(θ) R₀ (:meth:`components.coupling.Placement.turned`), D′ = Tᵀ D_ii T, T = blockdiag(Rᵀ, Rᵀ)
     (thesis Eq 5.1 per interface). ``D``: (n_f, 12, 12) in the bushing frame. Returns (n_angles, n_f, 6, 6)."""
-    from components.coupling import Placement, rotate
 
     base = Placement(np.zeros(3), np.asarray(placement_deg, float))
     D_ii, none = np.ascontiguousarray(D[:, :6, :6]), np.zeros((D.shape[0], 6, 0), complex)
@@ -120,10 +118,6 @@ def rotation_table(inner_radius: float, outer_radius: float, length: float, out:
     """``uci bushing --rotate AXIS``: the global-axes translational and rotational stiffness of the tilted
     bushing vs the angle at a few frequencies (bushing_rotation.csv/.png) — what turning a bushing in the
     orientation study does to each direction's stiffness; returns the report lines."""
-    from components.coupling import check_angles
-    from components.parts.bushing import Bushing
-
-    from ..io import parse_range, prepare_output_folder, save_figure, write_csv
 
     if axis not in ("x", "y", "z"):
         raise InputError(f"--rotate {axis!r}: give x, y or z (a global axis)")

@@ -31,6 +31,7 @@ import numpy as np
 
 from components.coupling import Coupling
 from components.errors import InputError
+from components.fe.interfaces import rigid_modes
 from components.parts import cross_structure as ts
 from components.reduction import craig_bampton, frequency_response
 
@@ -125,7 +126,6 @@ def rigid_interface_residual(structure, f, u) -> dict[str, float]:
     u : (n_f, ndof) array
         Direct solution on ``structure.full``.
     """
-    from components.fe.interfaces import rigid_modes
 
     full = structure.full
     num, den = np.zeros(len(f)), np.zeros(len(f))

@@ -30,8 +30,11 @@ import numpy as np
 from components.coupling import PLACEMENT_PARAMS
 from components.errors import InputError, UCIWarning
 
-from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
+from ..io import all_or_nothing, atomic_path, check_point_budget, prepare_output_folder, save_figure, write_csv
+from ..model import build_system
+from ..plotting import pyplot
 from ..sweep import check_values, evaluate_points, parameter_column, unique_keys
+from ..system import load_system
 
 #: the robust criterion's estimate may differ this much [dB] at the optimum from one with 4 × the offsets
 #: before the study says so (the differences the study reports are tenths of a dB)
@@ -130,8 +133,6 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
     """``uci optimise``; returns the report lines."""
     from scipy.optimize import differential_evolution
 
-    from ..model import build_system
-
     specs = [parse_bounds(v) for v in vary]
     keys = unique_keys([(c, p) for c, p, _, _ in specs], "--vary")
     if robust is not None and not (np.isfinite(robust) and robust > 0):
@@ -142,8 +143,6 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
         raise InputError("--quantile needs --robust DEG")
     if robust is not None and not any(p in ANGLES for _, p in keys):
         raise InputError("--robust DEG perturbs the varied angles, and no angle is varied")
-    from ..io import check_point_budget
-    from ..system import load_system
 
     per_generation = popsize * len(keys) * (robust_samples if robust is not None else 1)  # DE's population
     check_point_budget(per_generation, load_system(system), len(keys),
@@ -227,8 +226,6 @@ def run_study(system: str, vary: list[str], objective: str, out: str, robust: fl
 def _write(out, model, specs, obj_spec, x_opt, L_opt, x_nom, L_nom, single, best_k, history, cuts, res, robust,
            quantile, seed, check=None) -> list[str]:
     import h5py
-
-    from ..plotting import pyplot
 
     names = [parameter_column(c, p) for c, p, _, _ in specs]
     unit = "db_re_1pw" if obj_spec[0] == "power" else ("dba" if obj_spec[0] == "spla" else "db")

@@ -9,14 +9,21 @@ solves on cached component data (a rotation needs no new FE).
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
+import scipy.linalg
 
 from components.contract import DOF_NAMES
 from components.coupling import path_names
+from components.errors import InputError
+from components.parts import car_body
 from components.tpa import band_level_db, spl_db
 
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
+from ..model import build_system
 from ..plotting import pyplot
+from ..sweep import run_points
 
 FAMILIES = (("omega1x", "bushing1", "angle_x"), ("omega1y", "bushing1", "angle_y"),
             ("omega2y", "bushing2", "angle_y"), ("omega2z", "bushing2", "angle_z"))
@@ -50,7 +57,6 @@ def mounted_modes(model, f_ref: float = 100.0) -> tuple[list[dict], np.ndarray]:
     component condensed statically, the receiver's held), Re GᵀK G. G maps the 6 rigid coordinates onto the
     component's interface DOFs (u = u₀ + θ × (p − p₀)). Returns, per mode, its frequency [Hz], the rigid
     coordinate with the largest share of its kinetic energy and that share; and M."""
-    from components.errors import InputError
 
     loaded = sorted({ld.component for ld in model.spec.loads})
     receiver = model.spec.receiver
@@ -90,7 +96,6 @@ def mounted_modes(model, f_ref: float = 100.0) -> tuple[list[dict], np.ndarray]:
     K = Kg[np.ix_(free, free)]
     Kc = K[np.ix_(a, a)] - (K[np.ix_(a, b)] @ np.linalg.solve(K[np.ix_(b, b)], K[np.ix_(b, a)]) if b else 0)
     Kr = (G.T @ Kc @ G).real
-    import scipy.linalg
 
     lam, phi = scipy.linalg.eigh(0.5 * (Kr + Kr.T), 0.5 * (M + M.T))
     rows = []
@@ -132,8 +137,6 @@ def summary(f, labels, res, loads, paths=()) -> list[dict]:
 def receiver_loss_factor(model) -> float:
     """The loss factor of the system's receiver as built (a built-in ``car_body``: its ``loss_factor`` ×
     ``loss_scale``), the reference of ``--loss-factors``."""
-    from components.errors import InputError
-    from components.parts import car_body
 
     spec = model.spec.components[model.spec.receiver]
     if spec.kind != "car_body":
@@ -342,12 +345,6 @@ def run_study(system: str, out: str, fmu_dir: str | None = None, scheduler: str 
     """``uci orientation-study``: the four rotation families on ``system`` (default the shipped
     suspension), checkpointed in ``out``; with ``loss_factors`` the same once per car-body loss factor
     (loss_sensitivity.csv/.png); returns the report lines."""
-    import time
-
-    from ..model import build_system
-    from ..sweep import run_points
-
-    from components.errors import InputError
 
     for eta in loss_factors or ():
         if not (np.isfinite(eta) and eta >= 0):

@@ -7,9 +7,12 @@ import csv
 import numpy as np
 
 from components.errors import InputError
+from components.parts import rim
 
 from ..io import all_or_nothing, frequency_grid, prepare_output_folder, save_figure, write_csv
+from ..model import build_system
 from ..plotting import pyplot as _plt
+from ..registry import make_builtin
 
 #: the five rims of thesis Table 6.1 (description, mass kg, static stiffness kN/m)
 TABLE_6_1 = {
@@ -88,8 +91,6 @@ def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, f
     """
     from tqdm import tqdm
 
-    from components.parts import rim
-
     names = list(rims or rim.DESIGNS)
     for n in names:
         rim.design(n)
@@ -159,8 +160,6 @@ def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, f
 def power_per_rim(out: str, system: str, names) -> list[str]:
     """The rim's influence on the power into the car: the system run once per rim (only the rim's D(ω)
     is recomputed; the rim frame's origin is the hub face, so the placements stay)."""
-    from ..model import build_system
-    from ..registry import make_builtin
 
     model = build_system(system, progress=False)
     try:

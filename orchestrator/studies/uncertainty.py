@@ -43,9 +43,13 @@ import re
 import numpy as np
 
 from components.errors import InputError
+from components.tpa import spl_db
 
-from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
+from ..io import all_or_nothing, atomic_path, check_point_budget, prepare_output_folder, save_figure, write_csv
+from ..model import build_system
+from ..plotting import pyplot
 from ..sweep import check_values, parameter_column, run_points, unique_keys
+from ..system import load_system
 from ..targets import bands as default_bands
 
 DISTRIBUTIONS = {"uniform": 2, "normal": 2, "triangular": 3, "lognormal": 2}
@@ -140,16 +144,11 @@ def run_study(system: str, samples: list[str], n: int, out: str, method: str = "
               chunk_size: int = 50, progress: bool = True, strict: bool = False) -> list[str]:
     """``uci uncertainty``: ``n`` samples of the ``samples`` distributions on ``system``, their power (and
     target SPL) statistics per line and band, written to ``out``; returns the report lines."""
-    from components.tpa import spl_db
-
-    from ..model import build_system
 
     if not samples:
         raise InputError("uncertainty: give at least one --sample COMPONENT.PARAM=DIST")
     specs = [parse_sample(s) for s in samples]
     keys = unique_keys([(c, p) for c, p, _, _ in specs], "--sample")
-    from ..io import check_point_budget
-    from ..system import load_system
 
     check_point_budget(n, load_system(system), len(keys), f"--samples {n}")  # before a sample is drawn
     values = draw([d for _, _, d, _ in specs], n, method, seed)
@@ -262,7 +261,6 @@ def histogram_bins(n_samples: int) -> int:
 
 
 def _figure(out, model, names, P, q, bands, levels, rho, loads) -> None:
-    from ..plotting import pyplot
 
     plt = pyplot()
     f = model.f_hz
