@@ -22,8 +22,8 @@ from components.acceptance import Finding, check_part
 from components.contract import DOF_NAMES, Tabulated, interface_metadata, valid_range
 from components.errors import InputError, UCIError
 from components.formats import load_component, partner, read_component
-from components.formats.agreement import Agreement, file_sha256, read_agreement
-from components.formats.atomic import atomic_path
+from components.formats.agreement import Agreement, read_agreement
+from components.formats.atomic import atomic_path, file_sha256
 from components.formats.tables import read_csv, read_hdf5, read_uff58, write_hdf5
 from components.values import integer, read_csv_rows
 from fmus.model_description import provenance_record

@@ -35,7 +35,6 @@ import numpy as np
 from ..contract import DOF_NAMES, NAME_RE, NAME_RULE, check_interface_metadata
 from ..errors import InputError
 from ..values import number
-from .atomic import file_sha256  # noqa: F401  (re-exported: the agreement's and its files' digests)
 
 FORMAT = "uci-agreement/1"
 #: the JSON Schema of the file (draft 2020-12), shipped in the package

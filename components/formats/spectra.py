@@ -6,8 +6,6 @@ load spectra in system files.
 """
 from __future__ import annotations
 
-import csv
-import io
 import os
 
 import numpy as np
