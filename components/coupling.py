@@ -52,6 +52,16 @@ PLACEMENT_PARAMS = ("x", "y", "z", "angle_x", "angle_y", "angle_z")
 CHUNK_BYTES = 256 * 2**20  # batched global matrices per chunk of frequency lines
 SVD_LIMIT = 400  # global DOFs up to which the singularity check runs an SVD per line
 SINGULAR_TOL = 3e-10  # scaled smallest singular value below which the coupled D is singular (see check_regular)
+PROBES, PROBE_LEVEL = 2, 1e-4  # the singularity rule from the solve's factorisation (see Coupling._solve)
+_PROBES: dict = {}
+
+
+def _probes(n: int) -> np.ndarray:
+    """(n, PROBES) fixed complex Gaussian vectors (E|z_i|² = 1): the same for every run and line."""
+    if n not in _PROBES:
+        rng = np.random.default_rng(20130611 + n)
+        _PROBES[n] = (rng.normal(size=(n, PROBES)) + 1j * rng.normal(size=(n, PROBES))) / np.sqrt(2.0)
+    return _PROBES[n]
 
 
 # -- placements -----------------------------------------------------------------------------------------
@@ -330,8 +340,17 @@ class Coupling:
         round-off), which inertia lifts to ~1e-6 already at 0.05 Hz; the lowest regular value seen is
         4e-9 (the test structure's cross on blocks of E_rel = 1e-6, at its 7.2 Hz mounted resonance).
         Above :data:`SVD_LIMIT` DOFs (classic CB) only the factorisation itself checks.
+
+        This applies the rule with an SVD at every line; :meth:`solve` applies the same rule from the
+        factorisation it computes anyway and runs the SVD only where that cannot decide.
         """
         f_hz = np.atleast_1d(f_hz)
+        d = self._scale(Dg, f_hz)
+        if self.n <= SVD_LIMIT:
+            self._refuse_singular(Dg, d, f_hz, np.arange(len(f_hz)))
+
+    def _scale(self, Dg: np.ndarray, f_hz: np.ndarray) -> np.ndarray:
+        """d (n_f, n) of :meth:`check_regular`, after refusing non-finite entries and zero diagonals."""
         if not np.all(np.isfinite(Dg)):
             k = int(np.flatnonzero(~np.isfinite(Dg).all(axis=(1, 2)))[0])
             raise ModelError(f"{self.where}non-finite global dynamic stiffness at {f_hz[k]:g} Hz")
@@ -340,13 +359,18 @@ class Coupling:
             k = int(np.flatnonzero((d == 0).any(axis=1))[0])
             raise ModelError(f"{self.where}the global dynamic stiffness has a zero diagonal at {f_hz[k]:g} Hz "
                              "(a DOF with no stiffness or mass)")
-        if self.n > SVD_LIMIT:
+        return d
+
+    def _refuse_singular(self, Dg: np.ndarray, d: np.ndarray, f_hz: np.ndarray, lines: np.ndarray) -> None:
+        """The rule of :meth:`check_regular` by SVD, at ``lines`` (indices into ``f_hz``) only."""
+        if not len(lines):
             return
-        s = 1.0 / np.sqrt(d)
-        smin = np.linalg.svd(s[:, :, None] * Dg * s[:, None, :], compute_uv=False)[:, -1]
-        bad = np.flatnonzero(smin < SINGULAR_TOL)
+        s = 1.0 / np.sqrt(d[lines])
+        smin = np.linalg.svd(s[:, :, None] * Dg[lines] * s[:, None, :], compute_uv=False)[:, -1]
+        bad = np.flatnonzero(~(smin >= SINGULAR_TOL))
         if bad.size:
-            f = f_hz[bad[0]]
+            k = lines[bad[0]]
+            f = f_hz[k]
             why = ("the structure is free or has a mechanism there" if f == 0 else
                    "an undamped resonance of the coupled structure (give a component damping) or a massless mechanism")
             raise ModelError(f"{self.where}the global dynamic stiffness is singular at {f:g} Hz (scaled smallest "
@@ -367,16 +391,38 @@ class Coupling:
         return self._solve(Dg, B, f_hz, check)
 
     def _solve(self, Dg, B, f_hz, check: bool) -> np.ndarray:
-        """Dg⁻¹ B, line by line, with the one singularity rule (:meth:`check_regular`) and message."""
+        """Dg⁻¹ B, line by line, with the one singularity rule (:meth:`check_regular`) and message.
+
+        The rule costs no second factorisation: the solve's own LU also solves for X Z, X = A⁻¹ the inverse
+        of the scaled matrix A = S D S (S = diag(1/√d); X Z = S⁻¹ D⁻¹ S⁻¹ Z), at :data:`PROBES` fixed
+        complex Gaussian vectors Z. For a singular line (‖X‖₂ = 1/σ_min(A) > 1/:data:`SINGULAR_TOL`),
+        ‖X Z‖_F² ≥ ‖X‖₂² Σ_j |z_jᴴ v₁|², v₁ the top singular vector, and Σ_j |z_jᴴ v₁|² is Gamma(2, 1)
+        distributed: it falls below :data:`PROBE_LEVEL` (= 1e-4) for a fraction (1e-4)²/2 = 5e-9 of all
+        directions v₁. So a line with ‖X Z‖_F² < PROBE_LEVEL / SINGULAR_TOL² is regular; only the others
+        get the SVD that decides, and with it the same message. As E‖X Z‖_F² = 2‖X‖_F² ≤ 2n/σ_min², those
+        are the lines with σ_min ≲ √(2n/1e-4)·SINGULAR_TOL, 7e-8 for n = 24: none in a sound system (the
+        suspension's lowest σ_min is 1.4e-4, the rim suspension's 1.5e-5)."""
         f_hz = np.atleast_1d(np.asarray(f_hz, float))
+        n_rhs = B.shape[-1]
+        probe = check and self.n <= SVD_LIMIT
         if check:
-            self.check_regular(Dg, f_hz)
+            d = self._scale(Dg, f_hz)
+        if probe:
+            r = np.sqrt(d)  # S⁻¹
+            B = np.concatenate([B, r[:, :, None] * _probes(self.n)], axis=2)
         try:
             U = np.linalg.solve(Dg, B)
         except np.linalg.LinAlgError:
+            if check:
+                self._refuse_singular(Dg, d, f_hz, np.arange(len(f_hz)))
             raise ModelError(f"{self.where}the global dynamic stiffness is singular at some frequency in "
                              f"{f_hz.min():g}–{f_hz.max():g} Hz: an undamped resonance of the coupled structure "
                              "(give a component damping), or a free structure or mechanism at 0 Hz") from None
+        if probe:
+            XZ = U[..., n_rhs:] * r[:, :, None]
+            U = U[..., :n_rhs]
+            level = np.einsum("fij,fij->f", XZ.real, XZ.real) + np.einsum("fij,fij->f", XZ.imag, XZ.imag)
+            self._refuse_singular(Dg, d, f_hz, np.flatnonzero(~(level < PROBE_LEVEL / SINGULAR_TOL**2)))
         if not np.all(np.isfinite(U)):
             k = int(np.flatnonzero(~np.isfinite(U).all(axis=(1, 2)))[0])
             raise ModelError(f"{self.where}the global solution is not finite at {f_hz[k]:g} Hz (singular system)")

@@ -76,6 +76,39 @@ def test_singular_assembly_is_reported():
         Coupling(red, [("a.joint", "b.joint")]).response([0.0, 100.0])
 
 
+def test_the_solve_refuses_where_the_svd_rule_refuses():
+    """The singularity rule applied from the solve's own factorisation (two probe vectors) refuses exactly
+    the lines the SVD rule refuses, with the same message: 600 complex-symmetric lines whose scaled smallest
+    singular value spans 1e-13 … 1e-6 around SINGULAR_TOL (3e-10), each solved alone."""
+    from components.coupling import SINGULAR_TOL
+    from components.reduction import from_matrices
+
+    iface = [{"name": "p", "ref_point": [0.0, 0.0, 0.0]}]
+    parts = {n: from_matrices(n, np.eye(6), 1e-6 * np.eye(6), iface, eta=0.01) for n in ("a", "b")}
+    cp = Coupling(parts, [("a.p", "b.p")])
+    rng = np.random.default_rng(11)
+    smins = np.concatenate([np.logspace(-13, -6, 500), SINGULAR_TOL * rng.uniform(0.8, 1.25, 100)])
+    B = np.ones((1, 6, 1), complex)
+    refused = {"svd": [], "solve": []}
+    for smin in smins:
+        Q = np.linalg.qr(rng.normal(size=(6, 6)) + 1j * rng.normal(size=(6, 6)))[0]
+        sv = np.concatenate([[smin], rng.uniform(0.05, 1.0, 5)])
+        D = (Q * sv) @ Q.T * 2e6  # Takagi form: complex symmetric, singular values sv × 2e6
+        d = np.maximum(np.abs(np.diag(D)), cp.reference_scale())
+        D = np.sqrt(d)[:, None] * ((Q * sv) @ Q.T) * np.sqrt(d)[None, :]  # scaled by its own d: σ_min ≈ smin
+        for way, run in (("svd", lambda: cp.check_regular(D[None], np.array([50.0]))),
+                         ("solve", lambda: cp.solve({"a": (D[None], np.zeros((1, 6, 1))),
+                                                     "b": (np.zeros((1, 6, 6)), -B)}, [50.0]))):
+            try:
+                run()
+                refused[way].append(None)
+            except ModelError as exc:
+                refused[way].append(str(exc))
+    assert refused["svd"] == refused["solve"]
+    n = sum(r is not None for r in refused["svd"])
+    assert 0.3 * len(smins) < n < 0.9 * len(smins)  # both sides of the threshold were tried
+
+
 def test_truncated_inner_modes_converge_in_the_high_band():
     """The soft-mounted cross has only a few fixed-interface modes below 2 × f_max, and its
     lightly damped elastic resonance near 750 Hz is sensitive to them: the high-band error of
