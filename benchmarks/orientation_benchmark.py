@@ -58,6 +58,23 @@ def condensed_vs_full() -> str:
             f"full / condensed {times[False] / times[True]:.2f}; largest difference {rel:.1e} of the largest value")
 
 
+def output_stages() -> list[str]:
+    """Each output file of the study written from the same results in this process: seconds per stage."""
+    from orchestrator.model import build_system
+    from orchestrator.studies import orientation
+    from orchestrator.sweep import evaluate_points
+
+    model = build_system("suspension", progress=False)
+    pts, labels = orientation.points(model)
+    res, nominal = evaluate_points(model, pts), model.evaluate()
+    timings = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        orientation.write_outputs(tmp, model, labels, res, nominal, timings=timings)
+    model.close()
+    return [f"  outputs of the study, written in this process: {sum(timings.values()):.2f} s — "
+            + ", ".join(f"{k} {v:.2f} s" for k, v in timings.items())]
+
+
 def main() -> None:
     argparse.ArgumentParser(description=__doc__).parse_args()
     uci = [sys.executable, "-m", "orchestrator.cli"]
@@ -77,6 +94,7 @@ def main() -> None:
                       f"    {kind} / in-process: {t_fmu / t_in:5.2f}; orientation.csv identical: {same} "
                       f"(largest difference {rel:.1e} of a column's largest value)"]
     lines.append(condensed_vs_full())
+    lines += output_stages()
     report(lines, "orientation")
 
 

@@ -34,6 +34,7 @@ from .io import (
     parse_range,
     prepare_output_folder,
     save_figure,
+    write_block,
 )
 from .model import build_system
 from .plotting import pyplot
@@ -351,7 +352,7 @@ def write_outputs(out, model, varies, points, res) -> list[str]:
                     pre = ",".join(f"{v:.10g}" for v in vals[k]) + f",{load},"
                     block = np.column_stack([f, res["power_total"][k, :, li], res["power_path"][k, :, :, li]]
                                             + ([spl[k, :, :, li]] if targets else []))
-                    np.savetxt(fh, block, fmt=pre.replace("%", "%%") + ",".join(["%.10g"] * block.shape[1]))
+                    write_block(fh, pre, block)
     with atomic_path(f"{out}/sweep.h5") as tmp:
         with h5py.File(tmp, "w") as h:
             h["frequency_hz"] = f

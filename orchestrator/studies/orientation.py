@@ -10,6 +10,7 @@ solves on cached component data (a rotation needs no new FE).
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
@@ -20,9 +21,9 @@ from components.errors import InputError
 from components.parts import car_body
 from components.tpa import band_level_db, spl_db
 
-from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
+from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_block, write_csv
 from ..model import build_system
-from ..plotting import pyplot
+from ..plotting import curves, fixed_layout, pyplot
 from ..sweep import run_points
 
 FAMILIES = (("omega1x", "bushing1", "angle_x"), ("omega1y", "bushing1", "angle_y"),
@@ -191,24 +192,37 @@ def write_loss_sensitivity(out, model, labels, res) -> list[str]:
                 axes[li, c].grid(True, alpha=0.3)
         axes[li, 0].legend(fontsize=7)
     fig.suptitle("Orientation effect vs the car body's loss factor")
-    fig.tight_layout()
+    fixed_layout(fig)
     save_figure(fig, f"{out}/loss_sensitivity.png")
     plt.close(fig)
     return ["loss_sensitivity.csv", "loss_sensitivity.png"]
 
 
-def write_outputs(out, model, labels, res, nominal) -> list[str]:
-    import h5py
+COLOURS = {"omega1x": "tab:blue", "omega1y": "tab:green", "omega2y": "tab:grey", "omega2z": "tab:red"}
 
-    plt = pyplot()
-    prepare_output_folder(out)
-    f = model.f_hz
-    loads = [ld.name for ld in model.spec.loads]
-    paths = nominal.path_names
-    fam = np.array([lb[0] for lb in labels])
-    ang = np.array([lb[1] for lb in labels])
+
+@dataclass
+class _Outputs:
+    """What every output file of the study is written from."""
+    out: str
+    f: np.ndarray  # (n_f,) Hz
+    loads: list
+    paths: list
+    labels: list  # (family, angle) per point
+    fam: np.ndarray  # (n_points,) rotation family per point
+    ang: np.ndarray  # (n_points,) angle per point, degrees
+    res: dict
+    nominal: object
+
+    @property
+    def band(self) -> np.ndarray:
+        return (self.f >= BAND[0]) & (self.f <= BAND[1])
+
+
+def _table(o: "_Outputs") -> list[str]:
+    """orientation.csv: the long form, one row per load, point and line."""
+    out, f, loads, paths, fam, ang, res = o.out, o.f, o.loads, o.paths, o.fam, o.ang, o.res
     n_pt, n_f = res["power_total"].shape[:2]
-    # orientation.csv (long form), written with numpy for speed
     with atomic_path(f"{out}/orientation.csv") as tmp:
         with open(tmp, "w") as fh:
             fh.write("excitation,angle_name,angle_deg,frequency_hz,power_total_w,"
@@ -217,13 +231,27 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
                 for k in range(n_pt):
                     block = np.column_stack([np.full(n_f, ang[k]), f, res["power_total"][k, :, li],
                                              res["power_path"][k, :, :, li]])
-                    np.savetxt(fh, block, fmt=f"{load},{fam[k]}," + ",".join(["%.10g"] * block.shape[1]))
+                    write_block(fh, f"{load},{fam[k]},", block)
+    return ["orientation.csv"]
+
+
+def _summary(o: "_Outputs") -> list[str]:
+    """orientation_summary.csv: the max/min ratios and path-share ranges per family."""
+    out, f, loads, paths, res, labels = o.out, o.f, o.loads, o.paths, o.res, o.labels
     rows = summary(f, labels, res, loads, paths)
     with atomic_path(f"{out}/orientation_summary.csv") as tmp:
         with open(tmp, "w") as fh:
             fh.write(",".join(rows[0]) + "\n")
             for r in rows:
                 fh.write(",".join(str(v) for v in r.values()) + "\n")
+    return ["orientation_summary.csv"]
+
+
+def _hdf5(o: "_Outputs") -> list[str]:
+    """orientation.h5: everything, per-DOF powers and the nominal system too."""
+    import h5py
+
+    out, f, loads, paths, fam, ang, res, nominal = o.out, o.f, o.loads, o.paths, o.fam, o.ang, o.res, o.nominal
     with atomic_path(f"{out}/orientation.h5") as tmp:
         with h5py.File(tmp, "w") as h:
             h["frequency_hz"] = f
@@ -238,25 +266,34 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
                 h["spl_db"] = spl_db(res["target_pressure"])  # (n_points, n_f, n_targets, n_loads)
             h["nominal/power_total_w"] = nominal.power_total
             h["nominal/power_dof_w"] = nominal.power_dof
-    files = ["orientation.csv", "orientation_summary.csv", "orientation.h5"]
-    if "target_pressure" in res:  # each target's band SPL per angle, unweighted and A-weighted
-        L = spl_db(res["target_pressure"])
-        LA = spl_db(np.moveaxis(res["target_pressure"], 1, 0), a_weighted=True, f_hz=f)
-        rows = [[load, fam[k], ang[k], t, float(band_level_db(L[k, :, ti, li])), float(band_level_db(LA[:, k, ti, li]))]
-                for li, load in enumerate(loads) for k in range(n_pt) for ti, t in enumerate(nominal.targets)]
-        write_csv(f"{out}/orientation_targets.csv", ["excitation", "angle_name", "angle_deg", "target",
-                                                     f"band_spl_db_{f[0]:g}_{f[-1]:g}hz",
-                                                     f"band_spl_dba_{f[0]:g}_{f[-1]:g}hz"], rows)
-        files.append("orientation_targets.csv")
+    return ["orientation.h5"]
 
-    # Fig 5.3: power vs frequency for all angles, per family; nominal dashed
-    colours = {"omega1x": "tab:blue", "omega1y": "tab:green", "omega2y": "tab:grey", "omega2z": "tab:red"}
+
+def _targets(o: "_Outputs") -> list[str]:
+    """orientation_targets.csv: each target's band SPL per angle (with NTFs only)."""
+    out, f, loads, fam, ang, res, nominal = o.out, o.f, o.loads, o.fam, o.ang, o.res, o.nominal
+    if "target_pressure" not in res:
+        return []
+    L = spl_db(res["target_pressure"])  # unweighted and A-weighted
+    LA = spl_db(np.moveaxis(res["target_pressure"], 1, 0), a_weighted=True, f_hz=f)
+    rows = [[load, fam[k], ang[k], t, float(band_level_db(L[k, :, ti, li])), float(band_level_db(LA[:, k, ti, li]))]
+            for li, load in enumerate(loads) for k in range(len(fam)) for ti, t in enumerate(nominal.targets)]
+    write_csv(f"{out}/orientation_targets.csv", ["excitation", "angle_name", "angle_deg", "target",
+                                                 f"band_spl_db_{f[0]:g}_{f[-1]:g}hz",
+                                                 f"band_spl_dba_{f[0]:g}_{f[-1]:g}hz"], rows)
+    return ["orientation_targets.csv"]
+
+
+def _fig5_3(o: "_Outputs") -> list[str]:
+    """Fig 5.3: power vs frequency for all angles, per family; nominal dashed."""
+    plt = pyplot()
+    out, f, loads, fam, res, nominal = o.out, o.f, o.loads, o.fam, o.res, o.nominal
     fig, axes = plt.subplots(len(loads), 4, figsize=(18, 4.2 * len(loads)), squeeze=False, sharex=True)
     for li, load in enumerate(loads):
         for c, (label, _, _) in enumerate(FAMILIES):
             ax = axes[li, c]
             P = res["power_total"][fam == label][:, :, li]
-            ax.semilogy(f, P.T, color=colours[label], lw=0.4, alpha=0.5)
+            curves(ax, f, P, log=True, color=COLOURS[label], lw=0.4, alpha=0.5)
             ax.semilogy(f, nominal.power_total[:, li], "k--", lw=1.2, label="original")
             ax.set_title(f"{GREEK[label]}, excitation {load}")
             ax.set_ylabel("power into car [W]")
@@ -265,11 +302,16 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
     fig.suptitle("Total power into the car body for bushing rotations 1–180° (3° steps) — cf. thesis Fig 5.3")
-    fig.tight_layout()
+    fixed_layout(fig)
     save_figure(fig, f"{out}/fig5_3_power_vs_frequency.png")
     plt.close(fig)
+    return ["fig5_3_power_vs_frequency.png"]
 
-    # Fig 5.4: angle of max and min power, and the max/min ratio, per frequency
+
+def _fig5_4(o: "_Outputs") -> list[str]:
+    """Fig 5.4: the angles of max and min power, and the max/min ratio, per line."""
+    plt = pyplot()
+    out, f, loads, fam, ang, res = o.out, o.f, o.loads, o.fam, o.ang, o.res
     fig, axes = plt.subplots(2 * len(loads), 4, figsize=(18, 6 * len(loads)), squeeze=False, sharex=True)
     for li, load in enumerate(loads):
         for c, (label, _, _) in enumerate(FAMILIES):
@@ -282,18 +324,22 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
             ax.set_title(f"{GREEK[label]}, excitation {load}")
             ax.legend(fontsize=7)
             ax2 = axes[2 * li + 1, c]
-            ax2.semilogy(f, P.max(axis=0) / P.min(axis=0), color=colours[label])
+            ax2.semilogy(f, P.max(axis=0) / P.min(axis=0), color=COLOURS[label])
             ax2.set_ylabel("max/min power")
             ax2.grid(True, which="both", alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
     fig.suptitle("Angles of maximum and minimum power, and their ratio — cf. thesis Fig 5.4")
-    fig.tight_layout()
+    fixed_layout(fig)
     save_figure(fig, f"{out}/fig5_4_max_min.png")
     plt.close(fig)
+    return ["fig5_4_max_min.png"]
 
-    # Fig 5.5: share of power through each bushing over 400–500 Hz vs angle
-    band = (f >= BAND[0]) & (f <= BAND[1])
+
+def _fig5_5(o: "_Outputs") -> list[str]:
+    """Fig 5.5: each path's share of the 400–500 Hz power vs angle."""
+    plt = pyplot()
+    out, loads, paths, fam, ang, res, band = o.out, o.loads, o.paths, o.fam, o.ang, o.res, o.band
     fig, axes = plt.subplots(len(loads), 4, figsize=(18, 3.8 * len(loads)), squeeze=False)
     for li, load in enumerate(loads):
         for c, (label, _, _) in enumerate(FAMILIES):
@@ -310,11 +356,16 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
             ax.set_ylabel(f"% of power {BAND[0]:g}–{BAND[1]:g} Hz")
             ax.legend(fontsize=7)
     fig.suptitle("Portion of power through each bushing (400–500 Hz); dashed: max, dash-dot: min total — cf. Fig 5.5")
-    fig.tight_layout()
+    fixed_layout(fig)
     save_figure(fig, f"{out}/fig5_5_path_share.png")
     plt.close(fig)
+    return ["fig5_5_path_share.png"]
 
-    # Fig 5.6: per-DOF power (400–500 Hz) vs angle, x-excitation, for each bushing path
+
+def _fig5_6(o: "_Outputs") -> list[str]:
+    """Fig 5.6: per-DOF power (400–500 Hz) vs angle, x excitation, per path."""
+    plt = pyplot()
+    out, loads, paths, fam, ang, res, band = o.out, o.loads, o.paths, o.fam, o.ang, o.res, o.band
     li = 0
     dofs = DOF_NAMES
     fig, axes = plt.subplots(len(paths), 4, figsize=(18, 3.8 * len(paths)), squeeze=False)
@@ -327,14 +378,33 @@ def write_outputs(out, model, labels, res, nominal) -> list[str]:
                 ax.plot(ang[sel], Pd[:, d], label=dofs[d])
             ax.axhline(0, color="k", lw=0.5)
             ax.set_yscale("symlog", linthresh=max(np.abs(Pd).max() * 1e-4, 1e-30))
-            ax.set_title(f"{GREEK[label]}: power per DOF via {p} (excitation {loads[li]})")
+            ax.set_title(f"{GREEK[label]}, via {p}, excitation {loads[li]}")
             ax.set_xlabel("angle [deg]")
+            ax.set_ylabel("power per DOF [W]")
             ax.legend(ncol=3, fontsize=7)
     fig.suptitle("Per-DOF power into the car, 400–500 Hz (negative values: power flowing back) — cf. Fig 5.6")
-    fig.tight_layout()
+    fixed_layout(fig)
     save_figure(fig, f"{out}/fig5_6_power_per_dof.png")
     plt.close(fig)
-    files += ["fig5_3_power_vs_frequency.png", "fig5_4_max_min.png", "fig5_5_path_share.png", "fig5_6_power_per_dof.png"]
+    return ["fig5_6_power_per_dof.png"]
+
+
+#: the study's outputs in the order they are written, one function per file
+STAGES = (_table, _summary, _hdf5, _targets, _fig5_3, _fig5_4, _fig5_5, _fig5_6)
+
+
+def write_outputs(out, model, labels, res, nominal, timings: dict | None = None) -> list[str]:
+    """Every output file of the study (:data:`STAGES`) in ``out``; returns their names. ``timings``: a dict
+    that receives each stage's wall time in seconds (benchmarks/orientation_benchmark.py)."""
+    prepare_output_folder(out)
+    o = _Outputs(out, model.f_hz, [ld.name for ld in model.spec.loads], nominal.path_names, list(labels),
+                 np.array([lb[0] for lb in labels]), np.array([lb[1] for lb in labels]), res, nominal)
+    files = []
+    for stage in STAGES:
+        t = time.perf_counter()
+        files += stage(o)
+        if timings is not None:
+            timings[stage.__name__.lstrip("_")] = time.perf_counter() - t
     return files
 
 
