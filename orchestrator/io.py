@@ -179,8 +179,8 @@ def write_block(fh, prefix: str, block) -> None:
 
 
 def save_figure(fig, path) -> None:
-    """A study's PNG at 130 dpi; zlib level 1 (level 6, PIL's default, took a third of the writing time of a
-    four-panel figure for files ~15 % smaller)."""
+    """A study's PNG at 130 dpi, zlib level 1: PIL's default level 6 made an eight-panel figure of 480
+    curves 7 % smaller (1.36 MB instead of 1.45 MB) for 0.2 s more per file."""
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=130, format="png", pil_kwargs={"compress_level": 1})
 
