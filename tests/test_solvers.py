@@ -50,3 +50,57 @@ def test_vectorised_element_matrices_equal_scikit_fem_forms(kind, order):
         M0 = unit_mass.assemble(fe._region_basis(region, fe._iM))
         assert abs(fe._Khat[region] - K0).max() <= 1e-13 * abs(K0).max()
         assert abs(fe._Mhat[region] - M0).max() <= 1e-13 * abs(M0).max()
+
+
+@pytest.mark.parametrize("method", ["block", "arpack"])
+def test_lowest_modes_below_a_limit_match_the_closed_form(method):
+    """Two identical fixed–fixed chains of 2500 DOFs each (every eigenvalue double): every mode below the
+    limit, none missed (the inertia count), to 1e-9 in λ (the matrices' condition is 2.5e6), M-orthogonal; the
+    same for a count of modes."""
+    from components.fe.eigen import count_below, lowest_modes
+    from components.fe.solvers import backend_name
+
+    m = 2500
+    chain = sp.diags([2.0 * np.ones(m), -np.ones(m - 1), -np.ones(m - 1)], [0, 1, -1])
+    K = sp.block_diag([chain, chain], format="csc")
+    M = sp.identity(2 * m, format="csc")
+    exact = np.sort(np.repeat(4 * np.sin(0.5 * np.pi * np.arange(1, m + 1) / (m + 1)) ** 2, 2))
+    lam_max = 0.5 * (exact[70] + exact[72])  # 36 distinct values, each twice, below the limit
+    fac = factorize(K, "spd")
+    if backend_name() == "pardiso":
+        assert count_below(K, M, lam_max) == 72
+    w2, phi = lowest_modes(K, M, fac, lam_max=lam_max, method=method)
+    assert len(w2) == 72
+    assert np.allclose(w2, exact[:72], rtol=1e-9, atol=0)
+    G = phi.T @ (M @ phi)
+    assert np.abs(G / np.sqrt(np.outer(np.diag(G), np.diag(G))) - np.eye(72)).max() < 1e-8
+    w2k, _ = lowest_modes(K, M, fac, k=10, method=method)
+    assert np.allclose(w2k, exact[:10], rtol=1e-9, atol=0)
+    fac.close()
+
+
+def test_modes_without_an_inertia_count_and_the_counting_factorisation():
+    """Without an inertia count (SuperLU) the block method takes every Ritz value below the limit once the
+    first one above it has converged — the same 72 modes; PARDISO's counting factorisation gives the
+    count and a factor of K that solves like the Cholesky one, and refuses a K that is not positive
+    definite."""
+    from components.fe.eigen import lowest_modes
+    from components.fe.solvers import backend_name, factorize_counting
+
+    m = 2500
+    chain = sp.diags([2.0 * np.ones(m), -np.ones(m - 1), -np.ones(m - 1)], [0, 1, -1])
+    K = sp.block_diag([chain, chain], format="csc")
+    M = sp.identity(2 * m, format="csc")
+    exact = np.sort(np.repeat(4 * np.sin(0.5 * np.pi * np.arange(1, m + 1) / (m + 1)) ** 2, 2))
+    lam_max = 0.5 * (exact[70] + exact[72])
+    w2, _ = lowest_modes(K, M, factorize(K, "spd", "scipy"), lam_max=lam_max, count=None)
+    assert np.allclose(w2, exact[:72], rtol=1e-9, atol=0)
+    if backend_name() != "pardiso":
+        pytest.skip("PARDISO (the mkl wheel) is not available: no inertia")
+    fac, count = factorize_counting(K, M, lam_max)
+    assert count == 72
+    b = np.random.default_rng(0).normal(size=(2 * m, 3))
+    assert np.linalg.norm(K @ fac.solve(b) - b) < 1e-10 * np.linalg.norm(b)
+    fac.close()
+    with pytest.raises(ModelError, match="not positive definite"):
+        factorize_counting((K - 0.01 * M).tocsc(), M, lam_max)

@@ -30,7 +30,8 @@ import scipy.sparse.linalg as spla
 from ..budget import check_memory
 from ..errors import InputError, ModelError
 
-__all__ = ["factorize", "available_backends", "backend_name", "SymmetricPencil", "CondensedPencil", "start_vector"]
+__all__ = ["factorize", "factorize_counting", "available_backends", "backend_name", "SymmetricPencil", "CondensedPencil",
+           "start_vector"]
 
 _MTYPE = {"spd": 2, "symmetric": -2, "complex_symmetric": 6}
 _LIB = None
@@ -306,6 +307,30 @@ class _SuperLU:
         pass
 
 
+def factorize_counting(K: sp.spmatrix, M: sp.spmatrix, lam: float):
+    """The factorisation of K (positive definite) for solves, and the number of eigenvalues of (K, M) below
+    ``lam`` (Sylvester's inertia: the negative pivots of LDLᵀ(K − lam M)), from one symbolic analysis:
+    PARDISO real symmetric indefinite (mtype −2, no matching) on the common pattern of K and M, factorised
+    first with K − lam M, then with K. Returns (factor, count); count is None where a pivot had to be
+    perturbed (the inertia is then not trusted) and the factor is SuperLU's Cholesky-free LU with count None
+    on the scipy backend. A K that is not positive definite is a :class:`ModelError`, as for ``"spd"``."""
+    if backend_name() != "pardiso":
+        return factorize(K, "spd"), None
+    pattern = _UpperPattern([K, M])
+    fac = _Pardiso(None, "symmetric", pattern=pattern, well_scaled=True)
+    try:
+        fac.refactor(pattern.combine([1.0, -lam]))
+        count = int(fac.iparm[22]) if int(fac.iparm[13]) == 0 else None
+        fac.refactor(pattern.data[0])
+        if int(fac.iparm[22]) != 0 or int(fac.iparm[13]) != 0:
+            raise ModelError("PARDISO: the matrix is singular or not positive definite "
+                             f"({int(fac.iparm[22])} negative, {int(fac.iparm[13])} perturbed pivots)")
+    except BaseException:
+        fac.close()
+        raise
+    return fac, count
+
+
 def start_vector(n: int) -> np.ndarray:
     """A fixed pseudo-random starting vector for ARPACK (``eigsh(v0=...)``): without one scipy draws a new
     random vector per call, so the modes — converged only to the solver tolerance — and every result
@@ -318,13 +343,17 @@ def factorize(A: sp.spmatrix, kind: str = "spd", backend: str | None = None):
     """Factorise a symmetric sparse matrix.
 
     kind: ``spd`` (K_ΛΛ of a constrained solid), ``symmetric`` (real indefinite, e.g. K − σM)
-    or ``complex_symmetric`` ((1+iη)K − ω²M). Returns an object with ``solve(B)`` (B of shape
-    (n,) or (n, k)) and ``close()``. Raises :class:`ModelError` for a singular matrix.
+    or ``complex_symmetric`` ((1+iη)K − ω²M); ``symmetric_inertia`` (PARDISO only): real indefinite
+    without matching and scaling, so that ``iparm[22]`` counts the negative pivots (the inertia).
+    Returns an object with ``solve(B)`` (B of shape (n,) or (n, k)) and ``close()``. Raises
+    :class:`ModelError` for a singular matrix.
     """
-    if kind not in _MTYPE:
+    if kind not in _MTYPE and kind != "symmetric_inertia":
         raise ValueError(f"unknown matrix kind {kind!r}")
     backend = backend or backend_name()
     if kind == "complex_symmetric":
         A = sp.csr_matrix(A, dtype=np.complex128)
+    if kind == "symmetric_inertia":  # real symmetric indefinite without matching: its pivots give the inertia
+        return _Pardiso(A, "symmetric", well_scaled=True)
     cls = _Pardiso if backend == "pardiso" else _SuperLU
     return cls(A, kind)

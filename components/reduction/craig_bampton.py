@@ -39,16 +39,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sla
-import scipy.sparse.linalg as spla
 
 from ..contract import Interface
 from ..errors import InputError, ModelError
 from ..fe.interfaces import MeshInterface, rigid_modes
 from ..fe.solid import FEModel
-from ..fe.solvers import factorize, start_vector
+from ..fe.eigen import DENSE_LIMIT, lowest_modes
+from ..fe.solvers import factorize, factorize_counting
 from .reduced_model import UNLIMITED_HZ, ReducedModel
 
-DENSE_EIGEN_LIMIT = 8000  # inner DOFs above which "all modes" is refused (dense eigh)
+DENSE_EIGEN_LIMIT = DENSE_LIMIT  # inner DOFs above which "all modes" is refused (dense eigh)
 
 
 @dataclass
@@ -103,8 +103,10 @@ def _digest(*matrices) -> str:
             h.update(np.ascontiguousarray(part).tobytes())
     return h.hexdigest()
 
-def _inner_modes(K_ii, M_ii, factor, modes, freq_limit):
-    """Fixed-interface modes (Eq 4.2): ``modes`` = "all" | int, or ``freq_limit`` [Hz]."""
+def _inner_modes(K_ii, M_ii, factor, modes, freq_limit, eigensolver: str = "block", count="auto"):
+    """Fixed-interface modes (Eq 4.2): ``modes`` = "all" | int, or ``freq_limit`` [Hz] (every mode below it,
+    counted by Sylvester's inertia first: :func:`components.fe.eigen.lowest_modes`). Returns λ, φ and the
+    lowest λ (for the rigid-motion check)."""
     n = K_ii.shape[0]
     if modes == "all":
         if n > DENSE_EIGEN_LIMIT:
@@ -112,29 +114,20 @@ def _inner_modes(K_ii, M_ii, factor, modes, freq_limit):
                              f"(limit {DENSE_EIGEN_LIMIT}); truncate by count or frequency")
         w2, phi = sla.eigh(K_ii.toarray(), M_ii.toarray(), driver="gvd")
         return w2, phi, w2[0]
+    k = max(min(int(modes), n), 1) if freq_limit is None else None  # ≥ 1: the lowest mode is always checked
+    if n > DENSE_EIGEN_LIMIT and (k or 0) >= n // 4:
+        raise ModelError(f"{k} of {n} inner modes requested: too many for the sparse eigensolver "
+                         f"and too large a problem for a dense one (limit {DENSE_EIGEN_LIMIT})")
     lam_max = (2 * np.pi * freq_limit) ** 2 if freq_limit is not None else None
-    k = max(min(int(modes) if modes is not None else 32, n), 1)  # ≥ 1: the lowest mode is always checked
-    op = spla.LinearOperator((n, n), matvec=factor.solve, matmat=factor.solve, dtype=float)
-    while True:
-        if k >= n // 3 or n <= 600:  # ARPACK needs k well below n: solve densely
-            if n > DENSE_EIGEN_LIMIT:
-                raise ModelError(f"{k} of {n} inner modes requested: too many for the sparse eigensolver "
-                                 f"and too large a problem for a dense one (limit {DENSE_EIGEN_LIMIT})")
-            w2, phi = sla.eigh(K_ii.toarray(), M_ii.toarray(), driver="gvd")
-        else:  # shift-invert about 0, reusing the factorisation of K_ΛΛ
-            w2, phi = spla.eigsh(K_ii, k=k, M=M_ii, sigma=0.0, which="LM", OPinv=op, tol=1e-8, v0=start_vector(n))
-            order = np.argsort(w2)
-            w2, phi = w2[order], phi[:, order]
-        if lam_max is None:
-            return w2[: int(modes)], phi[:, : int(modes)], w2[0]
-        if w2[-1] > lam_max or len(w2) == n:
-            keep = w2 <= lam_max
-            return w2[keep], phi[:, keep], w2[0]
-        k = min(2 * k, n)
+    w2, phi = lowest_modes(K_ii, M_ii, factor, k=k, lam_max=lam_max, method=eigensolver, count=count)
+    lowest = w2[0]  # computed for the check even when no mode is kept (modes = 0, or none below the limit)
+    keep = w2 <= lam_max if lam_max is not None else np.arange(len(w2)) < int(modes)
+    return w2[keep], phi[:, keep], lowest
 
 
 def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_limit: float | None = None,
-                  keep_basis: bool = True, load_modes: bool = True, inner_cache: dict | None = None) -> ReducedModel:
+                  keep_basis: bool = True, load_modes: bool = True, inner_cache: dict | None = None,
+                  eigensolver: str = "block") -> ReducedModel:
     """Reduce ``sub`` by Craig–Bampton (Eq 4.2–4.10).
 
     Parameters
@@ -159,6 +152,9 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
     inner_cache : dict, optional
         Shared between calls: the fixed-interface modes depend only on which DOFs are clamped —
         identical for classic CB and CB-UCI of one substructure — so they are computed once.
+    eigensolver : ``"block"`` or ``"arpack"``
+        Block shift-invert Lanczos (default) or scipy's ARPACK, one vector per solve
+        (:mod:`components.fe.eigen`).
 
     Returns
     -------
@@ -213,8 +209,12 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
     K_ii, M_ii, K_is = K[i_idx][:, i_idx], M[i_idx][:, i_idx], K[i_idx][:, s_idx]
     timings = {}
     t = time.perf_counter()
-    try:
-        fac = factorize(K_ii, "spd")
+    count = "auto"
+    try:  # with a frequency limit the same analysis also counts the modes below it (Sylvester's inertia)
+        if freq_limit is not None and modes != "all":
+            fac, count = factorize_counting(K_ii, M_ii, (2 * np.pi * freq_limit) ** 2)
+        else:
+            fac = factorize(K_ii, "spd")
     except ModelError as exc:
         raise ModelError(f"substructure {sub.name!r}: the inner problem K_ΛΛ (interfaces and fixed nodes "
                          f"clamped) is singular: {exc}. Its interfaces/fixed nodes do not prevent every rigid "
@@ -225,11 +225,11 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
     psi_L = psi_L.reshape(i_idx.size, -1)
     timings["constraint_modes"] = time.perf_counter() - t
     t = time.perf_counter()
-    key = (_digest(K_ii, M_ii), str(modes), freq_limit)  # the inner problem itself, by content
+    key = (_digest(K_ii, M_ii), str(modes), freq_limit, eigensolver)  # the inner problem itself, by content
     if inner_cache is not None and key in inner_cache:
         w2, phi, lowest = inner_cache[key]
     else:
-        w2, phi, lowest = _inner_modes(K_ii, M_ii, fac, modes, freq_limit)
+        w2, phi, lowest = _inner_modes(K_ii, M_ii, fac, modes, freq_limit, eigensolver, count)
     timings["eigen"] = time.perf_counter() - t
     # unconstrained check: a (near-)zero fixed-interface eigenvalue is a rigid motion of Λ
     lam_ref = max(float(np.abs(K_ii.diagonal() / M_ii.diagonal()).max()), 1e-300)
