@@ -3,8 +3,9 @@ count (``eigensolver="block"``, the default) against ARPACK one vector per solve
 path), on the link arm, the car body and the test structure's cross at two or more mesh sizes each.
 
 Each case runs in its own process (so its peak memory is its own): meshing and FE assembly (not timed),
-then what ``craig_bampton`` does for the modes below the part's limit: the factorisation of K_ΛΛ (for the
-block method the LDLᵀ analysis that also counts the modes: ``factorize_counting``) and the eigensolve. Prints per case the inner DOFs, the modes, both times, their ratio, both processes' peak resident
+then what ``craig_bampton`` does for the modes below the part's limit: the Cholesky factorisation of K_ΛΛ
+and the eigensolve (for the block method with the LDLᵀ factorisation of K_ΛΛ − λ_max M_ΛΛ that counts
+the modes). Prints per case the inner DOFs, the modes, both times, their ratio, both processes' peak resident
 memory and the largest difference of the frequencies; results in benchmarks/results/eigen.txt.
 
     python benchmarks/eigen_benchmark.py [--quick]
@@ -64,16 +65,13 @@ def one(part: str, h, limit: float, method: str) -> dict:
     import numpy as np
 
     from components.fe.eigen import lowest_modes
-    from components.fe.solvers import factorize, factorize_counting
+    from components.fe.solvers import factorize
 
     K, M = inner(substructure(part, h))
     lam = (2 * np.pi * limit) ** 2
     t = time.perf_counter()
-    if method == "block":  # as craig_bampton: one analysis gives the factor of K and the count below the limit
-        fac, count = factorize_counting(K, M, lam)
-    else:
-        fac, count = factorize(K, "spd"), None
-    w2, _ = lowest_modes(K, M, fac, lam_max=lam, method=method, count=count)
+    fac = factorize(K, "spd")  # as craig_bampton; the block method also counts the modes below the limit
+    w2, _ = lowest_modes(K, M, fac, lam_max=lam, method=method)
     seconds = time.perf_counter() - t
     fac.close()
     return {"n": K.shape[0], "seconds": seconds, "f_hz": (np.sqrt(np.maximum(w2, 0)) / (2 * np.pi)).tolist(),

@@ -79,13 +79,10 @@ def test_lowest_modes_below_a_limit_match_the_closed_form(method):
     fac.close()
 
 
-def test_modes_without_an_inertia_count_and_the_counting_factorisation():
+def test_modes_without_an_inertia_count():
     """Without an inertia count (SuperLU) the block method takes every Ritz value below the limit once the
-    first one above it has converged — the same 72 modes; PARDISO's counting factorisation gives the
-    count and a factor of K that solves like the Cholesky one, and refuses a K that is not positive
-    definite."""
+    first one above it has converged — the same 72 modes."""
     from components.fe.eigen import lowest_modes
-    from components.fe.solvers import backend_name, factorize_counting
 
     m = 2500
     chain = sp.diags([2.0 * np.ones(m), -np.ones(m - 1), -np.ones(m - 1)], [0, 1, -1])
@@ -95,12 +92,3 @@ def test_modes_without_an_inertia_count_and_the_counting_factorisation():
     lam_max = 0.5 * (exact[70] + exact[72])
     w2, _ = lowest_modes(K, M, factorize(K, "spd", "scipy"), lam_max=lam_max, count=None)
     assert np.allclose(w2, exact[:72], rtol=1e-9, atol=0)
-    if backend_name() != "pardiso":
-        pytest.skip("PARDISO (the mkl wheel) is not available: no inertia")
-    fac, count = factorize_counting(K, M, lam_max)
-    assert count == 72
-    b = np.random.default_rng(0).normal(size=(2 * m, 3))
-    assert np.linalg.norm(K @ fac.solve(b) - b) < 1e-10 * np.linalg.norm(b)
-    fac.close()
-    with pytest.raises(ModelError, match="not positive definite"):
-        factorize_counting((K - 0.01 * M).tocsc(), M, lam_max)

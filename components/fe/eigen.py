@@ -72,8 +72,8 @@ def lowest_modes(K, M, factor, k: int | None = None, lam_max: float | None = Non
                  tol: float = TOL, block: int = BLOCK, count="auto") -> tuple[np.ndarray, np.ndarray]:
     """The ``k`` lowest modes, or every mode with λ ≤ ``lam_max`` (at least the lowest one, which callers
     check for a rigid motion), of K φ = λ M φ; ``factor`` = the factorisation of K (``solve(B)``);
-    ``count``: the number of modes below ``lam_max`` when the caller has it
-    (:func:`components.fe.solvers.factorize_counting`), else counted here (``"auto"``).
+    ``count``: the number of modes below ``lam_max`` when the caller has it (None: not known), else
+    counted here (``"auto"``, :func:`count_below`).
 
     Returns λ (ascending) and φ (n, m), not normalised. A block basis that reaches its size bound before
     the wanted modes converge hands over to ARPACK; a small problem (or one asking for a quarter of its

@@ -30,7 +30,7 @@ import scipy.sparse.linalg as spla
 from ..budget import check_memory
 from ..errors import InputError, ModelError
 
-__all__ = ["factorize", "factorize_counting", "available_backends", "backend_name", "SymmetricPencil", "CondensedPencil",
+__all__ = ["factorize", "available_backends", "backend_name", "SymmetricPencil", "CondensedPencil",
            "start_vector"]
 
 _MTYPE = {"spd": 2, "symmetric": -2, "complex_symmetric": 6}
@@ -305,30 +305,6 @@ class _SuperLU:
 
     def close(self):
         pass
-
-
-def factorize_counting(K: sp.spmatrix, M: sp.spmatrix, lam: float):
-    """The factorisation of K (positive definite) for solves, and the number of eigenvalues of (K, M) below
-    ``lam`` (Sylvester's inertia: the negative pivots of LDLᵀ(K − lam M)), from one symbolic analysis:
-    PARDISO real symmetric indefinite (mtype −2, no matching) on the common pattern of K and M, factorised
-    first with K − lam M, then with K. Returns (factor, count); count is None where a pivot had to be
-    perturbed (the inertia is then not trusted) and the factor is SuperLU's Cholesky-free LU with count None
-    on the scipy backend. A K that is not positive definite is a :class:`ModelError`, as for ``"spd"``."""
-    if backend_name() != "pardiso":
-        return factorize(K, "spd"), None
-    pattern = _UpperPattern([K, M])
-    fac = _Pardiso(None, "symmetric", pattern=pattern, well_scaled=True)
-    try:
-        fac.refactor(pattern.combine([1.0, -lam]))
-        count = int(fac.iparm[22]) if int(fac.iparm[13]) == 0 else None
-        fac.refactor(pattern.data[0])
-        if int(fac.iparm[22]) != 0 or int(fac.iparm[13]) != 0:
-            raise ModelError("PARDISO: the matrix is singular or not positive definite "
-                             f"({int(fac.iparm[22])} negative, {int(fac.iparm[13])} perturbed pivots)")
-    except BaseException:
-        fac.close()
-        raise
-    return fac, count
 
 
 def start_vector(n: int) -> np.ndarray:

@@ -45,7 +45,7 @@ from ..errors import InputError, ModelError
 from ..fe.interfaces import MeshInterface, rigid_modes
 from ..fe.solid import FEModel
 from ..fe.eigen import DENSE_LIMIT, lowest_modes
-from ..fe.solvers import factorize, factorize_counting
+from ..fe.solvers import factorize
 from .reduced_model import UNLIMITED_HZ, ReducedModel
 
 DENSE_EIGEN_LIMIT = DENSE_LIMIT  # inner DOFs above which "all modes" is refused (dense eigh)
@@ -103,7 +103,7 @@ def _digest(*matrices) -> str:
             h.update(np.ascontiguousarray(part).tobytes())
     return h.hexdigest()
 
-def _inner_modes(K_ii, M_ii, factor, modes, freq_limit, eigensolver: str = "block", count="auto"):
+def _inner_modes(K_ii, M_ii, factor, modes, freq_limit, eigensolver: str = "block"):
     """Fixed-interface modes (Eq 4.2): ``modes`` = "all" | int, or ``freq_limit`` [Hz] (every mode below it,
     counted by Sylvester's inertia first: :func:`components.fe.eigen.lowest_modes`). Returns λ, φ and the
     lowest λ (for the rigid-motion check)."""
@@ -119,7 +119,7 @@ def _inner_modes(K_ii, M_ii, factor, modes, freq_limit, eigensolver: str = "bloc
         raise ModelError(f"{k} of {n} inner modes requested: too many for the sparse eigensolver "
                          f"and too large a problem for a dense one (limit {DENSE_EIGEN_LIMIT})")
     lam_max = (2 * np.pi * freq_limit) ** 2 if freq_limit is not None else None
-    w2, phi = lowest_modes(K_ii, M_ii, factor, k=k, lam_max=lam_max, method=eigensolver, count=count)
+    w2, phi = lowest_modes(K_ii, M_ii, factor, k=k, lam_max=lam_max, method=eigensolver)
     lowest = w2[0]  # computed for the check even when no mode is kept (modes = 0, or none below the limit)
     keep = w2 <= lam_max if lam_max is not None else np.arange(len(w2)) < int(modes)
     return w2[keep], phi[:, keep], lowest
@@ -209,12 +209,8 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
     K_ii, M_ii, K_is = K[i_idx][:, i_idx], M[i_idx][:, i_idx], K[i_idx][:, s_idx]
     timings = {}
     t = time.perf_counter()
-    count = "auto"
-    try:  # with a frequency limit the same analysis also counts the modes below it (Sylvester's inertia)
-        if freq_limit is not None and modes != "all":
-            fac, count = factorize_counting(K_ii, M_ii, (2 * np.pi * freq_limit) ** 2)
-        else:
-            fac = factorize(K_ii, "spd")
+    try:
+        fac = factorize(K_ii, "spd")
     except ModelError as exc:
         raise ModelError(f"substructure {sub.name!r}: the inner problem K_ΛΛ (interfaces and fixed nodes "
                          f"clamped) is singular: {exc}. Its interfaces/fixed nodes do not prevent every rigid "
@@ -229,7 +225,7 @@ def craig_bampton(sub: Substructure, interface: str = "uci", modes="all", freq_l
     if inner_cache is not None and key in inner_cache:
         w2, phi, lowest = inner_cache[key]
     else:
-        w2, phi, lowest = _inner_modes(K_ii, M_ii, fac, modes, freq_limit, eigensolver, count)
+        w2, phi, lowest = _inner_modes(K_ii, M_ii, fac, modes, freq_limit, eigensolver)
     timings["eigen"] = time.perf_counter() - t
     # unconstrained check: a (near-)zero fixed-interface eigenvalue is a rigid motion of Λ
     lam_ref = max(float(np.abs(K_ii.diagonal() / M_ii.diagonal()).max()), 1e-300)
