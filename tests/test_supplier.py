@@ -12,6 +12,10 @@ from components.contract import DOF_NAMES
 from orchestrator.cli import main
 
 FREQ = (20.0, 300.0, 2.0)  # the test system's lines: 141 of them (the shipped file runs 500)
+#: the shipped suspension's arm and bushings, coarser (as tests/suspension_rig.py): what is tested there is the
+#: route, not the mesh; the car body, the part swapped here, stays the shipped one (the DMIG bound is its own)
+COARSE = {'model = "link_arm"\n': 'model = "link_arm"\nparameters = { mesh_size = 0.02 }\n',
+          "length = 0.060 }": "length = 0.060, n_radial = 3 }"}
 
 
 @pytest.fixture(scope="module")
@@ -27,6 +31,9 @@ def oem(tmp_path_factory):
     text = (resources.files("orchestrator.systems") / "suspension.toml").read_text()
     text = text.replace("start = 1.0\nstop = 500.0\nstep = 1.0", "start = {}\nstop = {}\nstep = {}".format(*FREQ))
     assert "start = 20.0" in text
+    for part, coarse in COARSE.items():  # the coarse parts the suspension tests build too (one cache entry each)
+        text = text.replace(part, coarse)
+        assert coarse in text
     system = d / "suspension.toml"
     system.write_text(text)
     with build_system(str(system), progress=False) as m:
@@ -293,7 +300,8 @@ def test_a_bushing_delivered_as_a_table_equals_the_oems_bushing(oem, tmp_path, c
     assert main(["agreement", str(oem["system"]), "bushing1", "--out", str(tmp_path / "b1.toml")]) == 0
     a = read_agreement(tmp_path / "b1.toml")
     assert [i["name"] for i in a.interfaces] == ["inner", "outer"] and not a.grounded
-    bushing = make_builtin("bushing", {"inner_radius": 0.012, "outer_radius": 0.022, "length": 0.060}, "bushing1")
+    bushing = make_builtin("bushing", {"inner_radius": 0.012, "outer_radius": 0.022, "length": 0.060, "n_radial": 3},
+                           "bushing1")
     write_csv(bushing, a.f_hz, tmp_path / "b1.csv")
     for native in ([], ["--native"]):
         out = tmp_path / ("native" if native else "pythonfmu") / "bushing1.fmu"
@@ -302,7 +310,7 @@ def test_a_bushing_delivered_as_a_table_equals_the_oems_bushing(oem, tmp_path, c
                     + native) == 0, capsys.readouterr().err
         assert main(["check", str(out), "--agreement", str(tmp_path / "b1.toml"), "--out", str(out.parent / "c")]) == 0
         text = oem["text"].replace('[components.bushing1]\nmodel = "bushing"\nparameters = { inner_radius = 0.012, '
-                                   'outer_radius = 0.022, length = 0.060 }', f'[components.bushing1]\nfmu = "{out}"')
+                                   'outer_radius = 0.022, length = 0.060, n_radial = 3 }', f'[components.bushing1]\nfmu = "{out}"')
         assert text != oem["text"]
         (d / "b_swapped.toml").write_text(text)
         with build_system(str(d / "b_swapped.toml"), progress=False) as m:
@@ -324,7 +332,8 @@ def test_a_bushing_delivered_as_a_table_equals_the_oems_bushing(oem, tmp_path, c
     assert main(["wrap", str(tmp_path / "b1.uff"), "--agreement", str(tmp_path / "b1.toml"), "--out", str(out),
                  "--map", str(tmp_path / "nodes.csv")]) == 0, capsys.readouterr().err
     text = oem["text"].replace('[components.bushing1]\nmodel = "bushing"\nparameters = { inner_radius = 0.012, '
-                               'outer_radius = 0.022, length = 0.060 }', f'[components.bushing1]\nfmu = "{out}"')
+                               'outer_radius = 0.022, length = 0.060, n_radial = 3 }', f'[components.bushing1]\nfmu = "{out}"')
+    assert text != oem["text"]
     (d / "b_swapped.toml").write_text(text)
     with build_system(str(d / "b_swapped.toml"), progress=False) as m:
         P = m.evaluate().power_total
