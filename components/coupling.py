@@ -413,7 +413,7 @@ class Coupling:
         try:
             U = np.linalg.solve(Dg, B)
         except np.linalg.LinAlgError:
-            if check:
+            if probe:  # the SVD names the line (not above SVD_LIMIT DOFs: there the factorisation alone checks)
                 self._refuse_singular(Dg, d, f_hz, np.arange(len(f_hz)))
             raise ModelError(f"{self.where}the global dynamic stiffness is singular at some frequency in "
                              f"{f_hz.min():g}–{f_hz.max():g} Hz: an undamped resonance of the coupled structure "

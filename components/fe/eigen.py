@@ -38,6 +38,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..errors import ModelError
 from .solvers import backend_name, factorize, start_vector
 
 __all__ = ["lowest_modes", "count_below", "METHODS", "BLOCK", "DENSE_LIMIT"]
@@ -83,12 +84,12 @@ def lowest_modes(K, M, factor, k: int | None = None, lam_max: float | None = Non
     if (k is None) == (lam_max is None):
         raise ValueError("give k or lam_max")
     n = K.shape[0]
+    if method == "arpack":  # the earlier path as it was: no count unless the caller has one
+        return _arpack(K, M, factor, k, lam_max, None if count == "auto" else count)
     if lam_max is None:
         count = None
     elif count == "auto":
         count = count_below(K, M, lam_max)
-    if method == "arpack":
-        return _arpack(K, M, factor, k, lam_max, count)
     want = k if k is not None else max(count if count is not None else 0, 1)
     if (n <= 600 or want >= n // 3) and n <= DENSE_LIMIT:  # small, or a third of the modes: dense is exact
         return _dense(K, M, k, lam_max)
@@ -123,6 +124,8 @@ def _arpack(K, M, factor, k, lam_max, count):
             return w2, phi
         if w2[-1] > lam_max or m == n - 1:
             keep = w2 <= lam_max
+            if count is not None and int(keep.sum()) != count:
+                raise ModelError(f"{int(keep.sum())} modes below the limit found, {count} by the inertia count")
             keep[0] = True
             return w2[keep], phi[:, keep]
         m = min(2 * m, n - 1)
