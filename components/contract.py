@@ -70,7 +70,6 @@ class Interface:
     coords: np.ndarray | None = None
 
     def __post_init__(self):
-
         where = f"interface {self.name!r}"
         self.ref_point = numbers(self.ref_point, 3, f"{where}: ref_point")
         self.axes = axes_matrix(self.axes, f"{where}: axes")  # orthonormal, right-handed: a rotation

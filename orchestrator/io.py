@@ -119,7 +119,6 @@ def all_or_nothing(func):
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
-
         bound = sig.bind(*args, **kwargs)
         bound.apply_defaults()
         if not bound.arguments.get("out"):
@@ -160,7 +159,6 @@ def all_or_nothing(func):
 
 
 def write_csv(path, header: list[str], rows) -> None:
-
     with atomic_path(path) as tmp:
         with open(tmp, "w", newline="") as fh:
             w = csv.writer(fh)

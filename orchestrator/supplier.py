@@ -210,7 +210,6 @@ def read_supplier_model(path: str, agreement, mass=None, damping=None, eta=None,
 
 @all_or_nothing
 def _wrap_into(path, agreement, out, native, mass, damping, eta, matrices, dof_map) -> list[str]:
-
     from fmus.build import build_fmu, package_version
 
     a = read_agreement(agreement)
@@ -262,7 +261,6 @@ def wrap(path: str, agreement: str, out: str, native: bool = False, mass=None, d
 
 
 def _reference_file(a) -> str:
-
     path = a.reference_path()
     if not os.path.isfile(path):
         raise InputError(f"{a.path}: [reference] file {a.reference['file']!r}: not found beside the agreement")
@@ -368,7 +366,6 @@ def _own_agreement(part, table_lines):
 
 @all_or_nothing
 def _check_into(path, agreement, against, out, verdict: dict) -> list[str]:
-
     a = read_agreement(agreement) if agreement else None
     part, kind, lines = _open_part(os.fspath(path), a)
     ref = None

@@ -191,7 +191,6 @@ def _stop(ex) -> None:
 
 
 def _init_worker(model_bytes, parent_pid):
-
     from fmus.workers import die_with_parent, one_blas_thread
 
     die_with_parent(parent_pid)  # a killed sweep leaves no workers behind
@@ -206,7 +205,6 @@ def _local_chunk(points):
 
 
 def _dask_chunk(model, points):
-
     complex_discard_is_an_error()  # in the Dask worker too
     return evaluate_points(model, points)
 

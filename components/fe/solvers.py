@@ -330,6 +330,8 @@ def factorize(A: sp.spmatrix, kind: str = "spd", backend: str | None = None):
     if kind == "complex_symmetric":
         A = sp.csr_matrix(A, dtype=np.complex128)
     if kind == "symmetric_inertia":  # real symmetric indefinite without matching: its pivots give the inertia
+        if backend != "pardiso":
+            raise ValueError("kind 'symmetric_inertia' needs the PARDISO backend (SuperLU reports no inertia)")
         return _Pardiso(A, "symmetric", well_scaled=True)
     cls = _Pardiso if backend == "pardiso" else _SuperLU
     return cls(A, kind)

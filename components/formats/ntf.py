@@ -111,7 +111,6 @@ def read_ntf_uff58(path, interface_nodes: dict, target_nodes: dict) -> NoiseTran
 
 
 def _read_csv(path) -> NoiseTransferFunctions:
-
     rows = read_csv_rows(path)  # (a repeated column is refused there, for every CSV)
     if not rows or "frequency_hz" not in rows[0]:
         raise InputError(f"{path}: expected a CSV with a frequency_hz column and data rows")

@@ -53,7 +53,6 @@ def seed(text: str) -> int:
 
 
 def _whole(text: str, least: int) -> int:
-
     try:
         value = int(text)
     except ValueError:
@@ -96,7 +95,6 @@ def nonnegative_float(text: str) -> float:
 
 
 def _real(text: str, strict: bool) -> float:
-
     try:
         value = float(text)
     except ValueError:

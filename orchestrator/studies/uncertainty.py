@@ -261,7 +261,6 @@ def histogram_bins(n_samples: int) -> int:
 
 
 def _figure(out, model, names, P, q, bands, levels, rho, loads) -> None:
-
     plt = pyplot()
     f = model.f_hz
     n_l = len(loads)
