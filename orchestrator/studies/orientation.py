@@ -9,6 +9,7 @@ solves on cached component data (a rotation needs no new FE).
 """
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass
 
@@ -209,10 +210,18 @@ class _Outputs:
     loads: list
     paths: list
     labels: list  # (family, angle) per point
-    fam: np.ndarray  # (n_points,) rotation family per point
-    ang: np.ndarray  # (n_points,) angle per point, degrees
     res: dict
     nominal: object
+
+    @functools.cached_property
+    def fam(self) -> np.ndarray:
+        """(n_points,) rotation family per point."""
+        return np.array([lb[0] for lb in self.labels])
+
+    @functools.cached_property
+    def ang(self) -> np.ndarray:
+        """(n_points,) angle per point, degrees."""
+        return np.array([lb[1] for lb in self.labels])
 
     @property
     def band(self) -> np.ndarray:
@@ -397,8 +406,8 @@ def write_outputs(out, model, labels, res, nominal, timings: dict | None = None)
     """Every output file of the study (:data:`STAGES`) in ``out``; returns their names. ``timings``: a dict
     that receives each stage's wall time in seconds (benchmarks/orientation_benchmark.py)."""
     prepare_output_folder(out)
-    o = _Outputs(out, model.f_hz, [ld.name for ld in model.spec.loads], nominal.path_names, list(labels),
-                 np.array([lb[0] for lb in labels]), np.array([lb[1] for lb in labels]), res, nominal)
+    o = _Outputs(out, model.f_hz, [ld.name for ld in model.spec.loads], nominal.path_names, list(labels), res,
+                 nominal)
     files = []
     for stage in STAGES:
         t = time.perf_counter()
