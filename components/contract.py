@@ -186,6 +186,15 @@ class HasVariants(Protocol):
 
 
 @runtime_checkable
+class HasBatchedVariants(HasVariants, Protocol):
+    """A component that gives D (n_variants, n_f, n, n) of many parameter sets in one call, leaving its own
+    parameters alone (a reduced bushing's rubbers in a Monte Carlo batch), with data that need no
+    reciprocity or passivity check per variant (proven by construction)."""
+
+    def variant_stiffness(self, variants: list[dict], f_hz) -> np.ndarray: ...
+
+
+@runtime_checkable
 class Recoverable(Protocol):
     """A reduced component whose inner motion can be recovered from its interface motion (Eq 4.8)."""
 

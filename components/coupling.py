@@ -532,21 +532,27 @@ class Condensed:
         return U
 
     def solve_changing(self, changing_parts: dict) -> np.ndarray:
-        """U_c (n_f, n_c, n_loads): the motion of the condensed DOFs :attr:`c` alone (see :meth:`rows`)."""
+        """U_c (n_f, n_c, n_loads): the motion of the condensed DOFs :attr:`c` alone (see :meth:`rows`).
+
+        Many variants in one call: D′ (n_s, n_f, n, n) and T′ (n_s, n_f, n, n_loads) (or without the leading
+        axis, shared) give U_c (n_s, n_f, n_c, n_loads) — one stacked solve."""
+        lead = np.broadcast_shapes(*(np.shape(x)[:-3] for p in changing_parts.values() for x in p))
         if self._whole:  # one component that owns every condensed DOF, in its own order
             D, T = changing_parts[self.changing[0]]
             A, b = self.S + D, self.s - T
+            b = np.broadcast_to(b, lead + b.shape[-3:])
         else:
-            A, b = self.S.copy(), self.s.copy()
+            A = np.broadcast_to(self.S, lead + self.S.shape).copy()
+            b = np.broadcast_to(self.s, lead + self.s.shape).copy()
             for name in self.changing:
                 D, T = changing_parts[name]
                 m = self._slices[name]
                 if m is None:
                     m = self.local[name]
-                    A[:, m[:, None], m[None, :]] += D
+                    A[..., m[:, None], m[None, :]] += D
                 else:
-                    A[:, m, m] += D
-                b[:, m] -= T
+                    A[..., m, m] += D
+                b[..., m, :] -= T
         try:
             return np.linalg.solve(A, b)
         except np.linalg.LinAlgError:

@@ -197,11 +197,48 @@ def bushing_spectral_harmonic(spectrum, G, bulk):
     D_h = G A_qq + K B_qq − K X (μ₁ I + Λ)⁻¹ Xᵀ, X = μ₁ P + Q, μ₁ = G/K — what :func:`bushing_harmonic` gives,
     as a sum instead of an r × r solve."""
     A_qq, B_qq, P, Q, lam = spectrum
-    G = np.asarray(G, complex)
+    G = np.asarray(G, complex)  # (n_f,), or (n_samples, n_f): many rubbers at once
     mu1 = G / bulk
-    X = mu1[:, None, None] * P + Q
-    Dh = G[:, None, None] * A_qq[None] + bulk * (B_qq - (X / (mu1[:, None] + lam)[:, None, :]) @ X.transpose(0, 2, 1))
-    return 0.5 * (Dh + Dh.transpose(0, 2, 1))
+    X = mu1[..., None, None] * P + Q
+    Dh = G[..., None, None] * A_qq + bulk * (B_qq - (X / (mu1[..., None] + lam)[..., None, :]) @ np.swapaxes(X, -1, -2))
+    return 0.5 * (Dh + np.swapaxes(Dh, -1, -2))
+
+
+_TRI = np.triu_indices(4)  # the 10 distinct entries of a symmetric 4 × 4 D_h
+
+
+def bushing_spectral_products(spectrum) -> np.ndarray:
+    """E (n_f, r, 30), real: per line and eigenvector j the distinct entries of p_j p_jᵀ, p_j q_jᵀ + q_j p_jᵀ
+    and q_j q_jᵀ (p_j, q_j: column j of P, Q of :func:`bushing_spectrum`), for :func:`bushing_spectral_many`."""
+    _, _, P, Q, _ = spectrum
+    i, k = _TRI
+    Pi, Pk, Qi, Qk = P[:, i, :], P[:, k, :], Q[:, i, :], Q[:, k, :]  # (n_f, 10, r)
+    E = np.concatenate([Pi * Pk, Pi * Qk + Qi * Pk, Qi * Qk], axis=1)  # (n_f, 30, r)
+    return np.ascontiguousarray(E.transpose(0, 2, 1))
+
+
+def bushing_spectral_many(spectrum, products, G, bulk) -> np.ndarray:
+    """:func:`bushing_spectral_harmonic` of many shear moduli G (n_s, n_f) at once: D_h (n_s, n_f, 4, 4).
+    The same sum rearranged so that no (4 × r) array is made per variant: with w_j = 1/(μ₁ + λ_j),
+
+        X W Xᵀ = μ₁² Σ_j w_j p_j p_jᵀ + μ₁ Σ_j w_j (p_j q_jᵀ + q_j p_jᵀ) + Σ_j w_j q_j q_jᵀ,
+
+    the three sums one real matrix product per line over all variants (``products``:
+    :func:`bushing_spectral_products`); equal to the X form to round-off (tests/test_bushing.py)."""
+    A_qq, B_qq, _, _, lam = spectrum
+    G = np.asarray(G, complex)
+    mu1 = G / bulk  # (n_s, n_f)
+    w = 1.0 / (mu1[..., None] + lam)  # (n_s, n_f, r)
+    n_s = w.shape[0]
+    Wr = np.concatenate([w.real, w.imag]).transpose(1, 0, 2)  # (n_f, 2 n_s, r): real and imaginary parts
+    S = Wr @ products  # (n_f, 2 n_s, 30)
+    S = (S[:, :n_s] + 1j * S[:, n_s:]).transpose(1, 0, 2)  # (n_s, n_f, 30)
+    XWX = mu1[..., None] ** 2 * S[..., :10] + mu1[..., None] * S[..., 10:20] + S[..., 20:]
+    tri = G[..., None] * A_qq[_TRI] + bulk * (B_qq[:, _TRI[0], _TRI[1]] - XWX)  # (n_s, n_f, 10)
+    Dh = np.empty(tri.shape[:-1] + (4, 4), complex)
+    Dh[..., _TRI[0], _TRI[1]] = tri
+    Dh[..., _TRI[1], _TRI[0]] = tri
+    return Dh
 
 
 #: The rubber-variants shortcut, one rule for every runtime (in process, pythonfmu, native C): a line's
@@ -227,17 +264,17 @@ def spectral_agrees(fast, ref):
 
 
 def bushing_spectral_stiffness(spectra, G, bulk):
-    """The 12 × 12 D (n_f, 12, 12) at the shear moduli G (n_f,) from both harmonics' :func:`bushing_spectrum`
-    (``spectra`` = (n = 0, n = 1))."""
+    """The 12 × 12 D (n_f, 12, 12) at the shear moduli G (n_f,) — or (n_samples, n_f, 12, 12) at G
+    (n_samples, n_f) — from both harmonics' :func:`bushing_spectrum` (``spectra`` = (n = 0, n = 1))."""
     return bushing_assemble(*(bushing_spectral_harmonic(s, G, bulk) for s in spectra))
 
 
 def bushing_assemble(D0, D1):
-    """The 12 × 12 D (n_f, 12, 12) from the harmonics' D_h (n_f, 4, 4): the n = 0 block carries (t_z, φ_z),
+    """The 12 × 12 D (..., 12, 12) from the harmonics' D_h (..., 4, 4): the n = 0 block carries (t_z, φ_z),
     the n = 1 block enters twice, (t_x, φ_y) and, turned by 90° about z, (t_y, −φ_x)."""
-    D = np.zeros((len(D0), 12, 12), complex)
+    D = np.zeros(D0.shape[:-2] + (12, 12), complex)
     for (rows, cols, sign), Dh in zip(_BUSHING_BLOCKS, (D0, D1, D1)):
-        D[:, rows, cols] = sign * Dh
+        D[..., rows, cols] = sign * Dh
     return D
 
 

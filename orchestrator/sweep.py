@@ -21,7 +21,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
-from components.contract import HasVariants
+from components.contract import HasBatchedVariants, HasVariants
 from components.coupling import PLACEMENT_PARAMS, path_names
 from components.errors import InputError, complex_discard_is_an_error
 from components.tpa import spl_db
@@ -75,9 +75,15 @@ def check_values(model, checks) -> None:
     before = {c: model.components[c].tunable_parameters() for c, _, _, _ in checks if c in model.components}
     try:
         for comp, param, values, what in checks:
+            c = model.components.get(comp)
+            batched = (isinstance(c, HasBatchedVariants) and comp != model.spec.receiver
+                       and param in before.get(comp, {}))  # its D checked without setting it (the same refusals)
             for v in values:
                 try:
-                    model.set_parameter(comp, param, float(v))
+                    if batched:
+                        c.variant_stiffness([dict(before[comp], **{param: float(v)})], model.f_hz)
+                    else:
+                        model.set_parameter(comp, param, float(v))
                 except InputError as exc:
                     if what is None:
                         raise
@@ -89,14 +95,20 @@ def check_values(model, checks) -> None:
                 model.set_parameters(comp, tun)
 
 
-def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
+def evaluate_points(model, points: list[dict], condense: bool = True, keep=None, batched: bool = True) -> dict:
     """Power into the receiver for each point (the system's placements/parameters are set per point) and,
     when the receiver has noise transfer functions, the target pressures (``target_pressure``,
     (n_points, n_f, n_targets, n_loads) complex Pa).
 
     ``condense``: the components a point leaves alone are condensed, once per set of changed components,
     onto the changed ones' DOFs (:class:`orchestrator.variants.Variants`); the results equal the full
-    solve's to round-off."""
+    solve's to round-off. Runs of points that vary the same components are evaluated as stacked batches
+    (:meth:`orchestrator.variants.Variants.evaluate_batch`, :data:`BATCH` points at a time); ``batched``
+    False: one point at a time (the baseline benchmarks/uncertainty_benchmark.py compares with).
+
+    ``keep``: the names of the results to return (default all: ``power_total``, ``power_path``,
+    ``power_dof`` and, with NTFs, ``target_pressure``); a Monte Carlo keeps the total (and pressures) only,
+    1/24 of the per-DOF data of two bushings."""
     unknown = sorted({c for pt in points for (c, _) in pt if c not in model.components})
     if unknown:
         raise InputError(f"unknown component {unknown[0]!r} (components: {', '.join(model.components)})")
@@ -106,6 +118,7 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
     dof, pressure = [], []
     condensed = {}  # the rest of the system condensed onto the DOFs of the components a point changes
     fast = [c for c in before if isinstance(model.components[c], HasVariants)]
+    data = {c: model.local(c) for c in before}  # a component only batches touched keeps its D(ω) as it was
     try:
         for c in fast:  # e.g. a reduced bushing whose rubber varies: diagonalised once per line
             model.components[c].prepare_variants(model.f_hz)
@@ -117,6 +130,21 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
             for (comp, param), v in pt.items():
                 by_component.setdefault(comp, {})[param] = float(v)
             changing = tuple(sorted(by_component))
+            batch = _batch_run(model, points, i, changing) if condense and batched else 0
+            if batch:  # a run of points that vary the same components: stacked, BATCH points at a time
+                for comp, values in before.items():  # the components these points leave alone: as in base
+                    if comp not in changing and model.components[comp].tunable_parameters() != values:
+                        model.set_parameters(comp, values)
+                if changing not in condensed or not condensed[changing].is_current():
+                    condensed[changing] = Variants(model, changing)
+                for k in range(i, i + batch, BATCH):
+                    block = [_variant(base, before, points[j], changing) for j in range(k, min(k + BATCH, i + batch))]
+                    power, p = condensed[changing].evaluate_batch(block)
+                    dof.extend(power)
+                    if p is not None:
+                        pressure.extend(p)
+                i += batch
+                continue
             for comp, values in before.items():  # a point is the base system with the point's parameters
                 want = dict(values, **{p: v for p, v in by_component.get(comp, {}).items() if p not in PLACEMENT_PARAMS})
                 if model.components[comp].tunable_parameters() != want:
@@ -148,14 +176,53 @@ def evaluate_points(model, points: list[dict], condense: bool = True) -> dict:
             if model.components[c].tunable_parameters() != values:
                 model.components[c].set_parameters(values)
                 model.refresh([c])
-            elif c in fast:
+            elif c in fast and model.local(c) is not data[c]:
                 model.refresh([c])  # its D(ω) as the direct solve gives it, as before the points
     dof = np.array(dof) if dof else np.zeros((0, len(model.f_hz), len(model.paths), 6, len(model.spec.loads)))
     out = {"power_total": np.einsum("nfpdl->nfl", dof), "power_path": np.einsum("nfpdl->nfpl", dof),
            "power_dof": dof}  # (einsum sums these axes 6× faster than ndarray.sum)
     if pressure:
         out["target_pressure"] = np.array(pressure)
+    if keep is not None:
+        unknown = sorted(set(keep) - set(RESULTS))
+        if unknown:
+            raise ValueError(f"evaluate_points: unknown result(s) {unknown} (known: {', '.join(RESULTS)})")
+        out = {k: v for k, v in out.items() if k in keep}
     return out
+
+
+#: what :func:`evaluate_points` gives
+RESULTS = ("power_total", "power_path", "power_dof", "target_pressure")
+
+
+#: points per stacked evaluation (:meth:`orchestrator.variants.Variants.evaluate_batch`): ~10 MB of arrays per
+#: point of the shipped suspension (500 lines), so a batch stays below glibc's 32 MB mmap threshold and its
+#: memory is reused, not faulted in afresh: 4 points 11-12 ms each, 16 points 14-16 ms, 64 points 21-24 ms
+BATCH = 4
+
+
+def _batch_run(model, points, i, changing) -> int:
+    """How many points from ``i`` on vary exactly the components ``changing`` in a way one stacked
+    evaluation takes: the receiver fixed, every tuned component :class:`HasBatchedVariants`; 0: none."""
+    if not changing or len(changing) == len(model.components) or model.spec.receiver in changing:
+        return 0
+    k = i
+    while k < len(points) and tuple(sorted({c for c, _ in points[k]})) == changing and all(
+            p in PLACEMENT_PARAMS or isinstance(model.components[c], HasBatchedVariants) for c, p in points[k]):
+        k += 1
+    return k - i
+
+
+def _variant(base: dict, before: dict, point: dict, changing) -> dict:
+    """{component: (Placement, tunable parameters)} of ``point`` for each of ``changing``: a component tuned by
+    any point gets its base tunables ``before`` with the point's on top (a point is the base system with the
+    point's values, whatever an earlier point left the component at); the others none ({})."""
+    moves = _moves(base, point, changing)
+    tuned = {c: {} for c in changing}
+    for (comp, param), v in point.items():
+        if param not in PLACEMENT_PARAMS:
+            tuned[comp][param] = float(v)
+    return {c: (moves[c], dict(before[c], **tuned[c]) if c in before else {}) for c in changing}
 
 
 def _placement_run(points, i, changing) -> int:
@@ -200,16 +267,16 @@ def _init_worker(model_bytes, parent_pid):
     _WORKER_MODEL = pickle.loads(model_bytes)
 
 
-def _local_chunk(points):
-    return evaluate_points(_WORKER_MODEL, points)
+def _local_chunk(points, keep=None):
+    return evaluate_points(_WORKER_MODEL, points, keep=keep)
 
 
-def _dask_chunk(model, points):
+def _dask_chunk(model, points, keep=None):
     complex_discard_is_an_error()  # in the Dask worker too
-    return evaluate_points(model, points)
+    return evaluate_points(model, points, keep=keep)
 
 
-def _key(model, points, chunk_size: int) -> str:
+def _key(model, points, chunk_size: int, keep=None) -> str:
     """The checkpoint key: a hash of everything a result depends on, by content — every component's D(ω)
     and T(ω) as evaluated (so whatever file, FMU, table or parameter produced them), the placements, the
     connections and receiver, the frequencies, the points and the chunking. A changed input, even one the
@@ -217,7 +284,8 @@ def _key(model, points, chunk_size: int) -> str:
     h = hashlib.sha256()
     h.update(np.asarray(model.f_hz, float).tobytes())
     h.update(json.dumps([model.spec.receiver, [list(c) for c in model.spec.connections],
-                         [ld.name for ld in model.spec.loads], int(chunk_size)]).encode())
+                         [ld.name for ld in model.spec.loads], int(chunk_size),
+                         None if keep is None else sorted(keep)]).encode())
     for name in sorted(model.components):
         D, T = model.local(name)
         pl = model.placements[name]
@@ -251,15 +319,16 @@ def _checkpoint_folder(out: str, key: str, create: bool = True) -> str:
 
 
 def run_points(model, points: list[dict], out: str, scheduler: str | None = None, chunk_size: int = 8,
-               workers: int | None = None, progress: bool = True) -> dict:
-    """Evaluate all points in chunks; returns the stacked results (see :func:`evaluate_points`)."""
+               workers: int | None = None, progress: bool = True, keep=None) -> dict:
+    """Evaluate all points in chunks; returns the stacked results (see :func:`evaluate_points`, whose
+    ``keep`` chooses the results computed, checkpointed and returned)."""
 
     from tqdm import tqdm
 
     if not points:
         raise InputError("sweep: no points to evaluate")
     model.evaluate()  # fail fast (singular system, bad data) before any worker starts
-    out_final, key = final_path(out), _key(model, points, chunk_size)
+    out_final, key = final_path(out), _key(model, points, chunk_size, keep)
     folder = _checkpoint_folder(out_final, key, create=False)  # kept on interrupt; made with the first chunk
     chunks = [points[i:i + chunk_size] for i in range(0, len(points), chunk_size)]
     path_of = [os.path.join(folder, f"chunk_{k:05d}.npz") for k in range(len(chunks))]
@@ -282,7 +351,7 @@ def run_points(model, points: list[dict], out: str, scheduler: str | None = None
             raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
         try:
             remote = client.scatter(model, broadcast=True)
-            futs = {client.submit(_dask_chunk, remote, chunks[k], pure=False): k for k in todo}
+            futs = {client.submit(_dask_chunk, remote, chunks[k], keep, pure=False): k for k in todo}
             from distributed import as_completed as dask_completed
 
             for fut in dask_completed(futs):
@@ -293,7 +362,7 @@ def run_points(model, points: list[dict], out: str, scheduler: str | None = None
         n = workers if workers is not None else min(os.cpu_count() or 1, len(todo))
         if n <= 1:
             for k in todo:
-                save(k, evaluate_points(model, chunks[k]))
+                save(k, evaluate_points(model, chunks[k], keep=keep))
         else:
             import multiprocessing as mp
 
@@ -301,7 +370,7 @@ def run_points(model, points: list[dict], out: str, scheduler: str | None = None
             ex = ProcessPoolExecutor(n, mp_context=mp.get_context("spawn"), initializer=_init_worker,
                                      initargs=(blob, os.getpid()))
             try:
-                futs = {ex.submit(_local_chunk, chunks[k]): k for k in todo}
+                futs = {ex.submit(_local_chunk, chunks[k], keep): k for k in todo}
                 for fut in as_completed(futs):
                     save(futs[fut], fut.result())  # each finished chunk is on disk at once
             except BaseException:  # Ctrl-C or a failed chunk: stop now, keep the saved chunks

@@ -9,12 +9,27 @@ from __future__ import annotations
 
 import numpy as np
 
+from components import checks
+from components.contract import HasBatchedVariants
 from components.coupling import Condensed
 from components.errors import ModelError
 
 
 def _where(placement) -> tuple:
     return (*np.asarray(placement.position, float).tolist(), *np.asarray(placement.angles_deg, float).tolist())
+
+
+def _rotated(D, T, transforms) -> tuple[np.ndarray, np.ndarray]:
+    """(D′, T′) (n_s, n_f, …) of D (n_f, n, n) or (n_s, n_f, n, n) and T turned by each variant's T_c (None:
+    the identity): D′ = T_cᵀ D T_c as two products of all lines at once (D T_c, then (D T_c)ᵀ T_c — which
+    is T_cᵀ D T_c as D is symmetric)."""
+    n_s, n = len(transforms), D.shape[-1]
+    Tc = np.array([np.eye(n) if t is None else t for t in transforms]).astype(complex)  # (n_s, n, n)
+    D = np.broadcast_to(D, (n_s,) + D.shape[-3:])
+    shape = D.shape
+    Y = (D.reshape(n_s, -1, n) @ Tc).reshape(shape)
+    Dp = (np.ascontiguousarray(np.swapaxes(Y, -1, -2)).reshape(n_s, -1, n) @ Tc).reshape(shape)
+    return Dp, np.swapaxes(Tc, -1, -2)[:, None] @ T
 
 
 class Variants:
@@ -84,3 +99,52 @@ class Variants:
                 Tr = c.transform(rec)
                 pressure.append(H_ntf @ (F if Tr is None else Tr @ F))
         return np.array(power), (np.array(pressure) if H_ntf is not None else None)
+
+    def evaluate_batch(self, variants: list[dict]) -> tuple[np.ndarray, np.ndarray | None]:
+        """:meth:`evaluate` of many variants at once, the changing components' parameters varied too:
+        ``variants`` [{component: (Placement, parameters)}], the parameters (a dict, maybe empty) as
+        :meth:`System.set_parameters` takes them, on top of the component's present ones. A component whose
+        parameters vary must be :class:`components.contract.HasBatchedVariants` (its T does not depend on
+        them); its own parameters are left alone. The receiver must be one of the fixed components.
+
+        The same equations as :meth:`evaluate` on stacked arrays: the changing components' D of every variant
+        from one call each, T_cᵀ D T_c for all variants and lines as one stacked product, and one stacked
+        solve of the condensed system — no work per variant but its placement's connection check."""
+        s = self.system
+        stale = self.stale()
+        if stale:
+            raise ModelError(f"{s.spec.path}: the condensation is stale: fixed component(s) {stale} changed "
+                             "since it was made")
+        rec, cond = s.spec.receiver, self.condensed
+        if rec in self.changing:
+            raise ModelError(f"{s.spec.path}: batched variants need the receiver {rec!r} fixed")
+        cpl = cond.coupling
+        f = s.f_hz
+        moved = [cpl.moved({n: v[n][0] for n in self.changing}) for v in variants]  # checks every connection
+        parts = {}
+        for n in self.changing:
+            D, T = s.local(n)
+            tuned = [v[n][1] for v in variants]
+            if any(tuned):
+                comp = s.components[n]
+                if not isinstance(comp, HasBatchedVariants):
+                    raise ModelError(f"{s.spec.path}: component {n!r} cannot give many parameter variants at once")
+                D = comp.variant_stiffness(tuned, f)
+                checks.check_finite(f"component {n!r} ({s.spec.components[n].source})", f, D, T)
+            parts[n] = _rotated(D, T, [c.transform(n) for c in moved])
+        if self._receiver_map is None:
+            G, g = cond.rows(cpl.maps[rec])
+            D_r, T_r = s.parts(cpl)[rec]
+            self._receiver_map = (np.concatenate([G, D_r @ G], axis=1), np.concatenate([g, D_r @ g + T_r], axis=1))
+        GH, gh = self._receiver_map
+        nr = GH.shape[1] // 2
+        UF = GH @ cond.solve_changing(parts) + gh  # (n_s, n_f, 2 n_r, n_loads)
+        U_r, F = UF[..., :nr, :], UF[..., nr:, :]
+        w = (2 * np.pi * f)[:, None, None]
+        P = 0.5 * w * (F.imag * U_r.real - F.real * U_r.imag)
+        power = P.reshape(P.shape[:2] + (-1, 6, P.shape[-1]))
+        H_ntf = s.ntf_lines()
+        if H_ntf is None:
+            return power, None
+        Tr = cpl.transform(rec)  # the receiver's forces in its own axes, those of its NTFs
+        return power, H_ntf @ (F if Tr is None else Tr @ F)

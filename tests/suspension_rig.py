@@ -107,7 +107,7 @@ def _slow_chunks(tmp_path, seconds: float) -> dict:
         "import time\n"
         "import orchestrator.sweep as s\n"
         "_evaluate = s.evaluate_points\n"
-        f"def _slow(model, points):\n    time.sleep({seconds!r})\n    return _evaluate(model, points)\n"
+        f"def _slow(model, points, **kw):\n    time.sleep({seconds!r})\n    return _evaluate(model, points, **kw)\n"
         "s.evaluate_points = _slow\n")
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(site)] + [p for p in [env.get("PYTHONPATH")] if p])

@@ -414,6 +414,43 @@ def test_shear_modulus_variants_equal_the_direct_solve(fe_and_reduced):
     assert np.array_equal(rb.dynamic_stiffness(f)[0], direct)
 
 
+def test_many_rubber_variants_at_once_equal_one_at_a_time(fe_and_reduced):
+    """variant_stiffness (a Monte Carlo batch of rubbers in one call) gives, per variant, the direct solve of
+    set_parameters + dynamic_stiffness to 1e-10 of each line's largest entry, exactly symmetric, with Im D
+    positive semi-definite (passive, as its docstring proves); the bushing's own parameters and D stay as
+    they were; a refused or out-of-range variant is an InputError naming the bushing, before any result."""
+    from components import evaluation
+
+    _, rb = fe_and_reduced
+    p0 = rb.tunable_parameters()
+    f = np.r_[0.0, np.linspace(1.0, 2000.0, 60)]
+    direct0 = rb.dynamic_stiffness(f)[0]
+    rng = np.random.default_rng(3)
+    trials = [{"rubber.G0": p0["rubber.G0"] * rng.uniform(0.7, 1.3), "loss_scale": rng.uniform(0.7, 1.3)}
+              for _ in range(5)] + [{}]
+    many = rb.variant_stiffness([dict(p0, **t) for t in trials], f)
+    assert many.shape == (6, len(f), 12, 12)
+    assert np.array_equal(many, np.swapaxes(many, -1, -2))
+    assert np.linalg.eigvalsh(many[:, 1:].imag).min() >= -1e-9 * np.abs(many).max()
+    for k, t in enumerate(trials):
+        rb.set_parameters(dict(p0, **t))
+        ref = rb.dynamic_stiffness(f)[0]
+        rb.set_parameters(p0)
+        err = np.abs(many[k] - ref).max(axis=(1, 2)) / np.abs(ref).max(axis=(1, 2))
+        assert err.max() <= 1e-10, (k, err.max())
+    assert rb.tunable_parameters() == p0 and np.array_equal(rb.dynamic_stiffness(f)[0], direct0)
+    spec = rb._spectral_kept.parts[1]  # the rearranged sum is the X form of one harmonic
+    G = rb.shear_modulus(f)[None] * np.array([[1.0], [0.8 + 0.1j]])
+    K = rb.material.bulk_modulus
+    one = np.array([evaluation.bushing_spectral_harmonic(spec, g, K) for g in G])
+    fast = evaluation.bushing_spectral_many(spec, rb._spectral_kept.products[1], G, K)
+    assert np.abs(fast - one).max() <= 1e-12 * np.abs(one).max()
+    with pytest.raises(InputError, match="bushing .*loss_scale"):
+        rb.variant_stiffness([p0, dict(p0, loss_scale=-1.0)], f)
+    with pytest.raises(InputError, match="bushing .* Hz: the rubber is outside the range"):
+        rb.variant_stiffness([p0, dict(p0, **{"rubber.G0": 5 * p0["rubber.G0"], "rubber.Ginf": 5 * p0["rubber.Ginf"]})], f)
+
+
 def test_bushing_fmu_with_tunable_rubber(tmp_path):
     """The bushing FMU carries the reduced form and gives its D bit for bit (and the FE bushing's within
     1e-8); its rubber parameters are tunable and a bad value is refused with the parameter named."""

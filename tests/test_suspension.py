@@ -217,6 +217,34 @@ def test_rubber_variants_equal_direct_evaluation(model):
         evaluate_points(model, [{("bushing3", "loss_scale"): 1.0}], condense=False)
 
 
+def test_monte_carlo_batches_equal_the_full_solve(model):
+    """Points evaluated as stacked batches (both bushings' rubber and angles; then, after a point solved on
+    its own that re-rubbers bushing 1 and damps the body, a rotation alone, which must be on the base rubber)
+    give the full solve's power and pressures to 1e-10; ``keep`` returns only what was asked for."""
+    from components.tpa import NoiseTransferFunctions
+    from orchestrator import sweep
+
+    f = model.f_hz
+    rng = np.random.default_rng(21)
+    model.ntf = NoiseTransferFunctions(f, ["ear"], ["mount1", "mount2"],
+                                       1e-2 * (rng.normal(size=(len(f), 1, 12)) + 1j * rng.normal(size=(len(f), 1, 12))))
+    g0 = model.components["bushing1"].tunable_parameters()["rubber.G0"]
+    pts = [{("bushing1", "rubber.G0"): g0 * rng.uniform(0.85, 1.15), ("bushing1", "angle_x"): rng.uniform(-3, 3),
+            ("bushing2", "loss_scale"): rng.uniform(0.8, 1.2), ("bushing2", "angle_z"): rng.uniform(-3, 3)}
+           for _ in range(sweep.BATCH + 3)]  # more than one batch
+    pts += [{("bushing1", "rubber.G0"): 0.9 * g0, ("car", "loss_scale"): 0.8},  # solved one at a time …
+            {("bushing1", "angle_x"): 4.0, ("bushing2", "angle_z"): 1.0}]  # … then a batch on the base rubber
+    assert sweep._batch_run(model, pts, 0, ("bushing1", "bushing2")) == sweep.BATCH + 3
+    assert sweep._batch_run(model, pts, sweep.BATCH + 3, ("bushing1", "car")) == 0
+    fast = sweep.evaluate_points(model, pts, keep=("power_total", "target_pressure"))
+    full = sweep.evaluate_points(model, pts, condense=False)
+    assert set(fast) == {"power_total", "target_pressure"}
+    for k in fast:
+        assert _rel(fast[k], full[k]) < 1e-10, k
+    with pytest.raises(ValueError, match="unknown result"):
+        sweep.evaluate_points(model, pts[:1], keep=("power",))
+
+
 def test_orientation_pattern_of_the_default_parts(model):
     """With parts of realistic mass and stiffness the arm's in-plane mounted resonances sit at ~70, ~240 and
     ~445 Hz, and for the x force the orientation of bushing 1 matters most above 200 Hz — the thesis's finding

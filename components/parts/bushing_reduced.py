@@ -103,10 +103,7 @@ class ReducedBushing:
             self._check_lines(G, K, rho, f_hz)
             D = spectral.stiffness(G, lambda k: evaluation.bushing_line(G[k], K, rho, f_hz[k], self.harmonics))
         else:
-            D = np.empty((len(f_hz), 12, 12), complex)
-            for k, f in enumerate(f_hz):
-                self._check_line(G[k], K, rho, f)
-                D[k] = evaluation.bushing_line(G[k], K, rho, f, self.harmonics)
+            D = self._direct(G, self.material, f_hz)
         out = (D, np.zeros((len(f_hz), 12), complex))
         self._memo = (key, out)
         return out
@@ -163,6 +160,11 @@ class ReducedBushing:
         """``loss_scale`` and ``rubber.<name>``: a value that makes the rubber inadmissible (active, …) is
         refused and nothing changes (:func:`components.evaluation.bushing_parameter_problem`, the FMUs' check
         too); a rubber outside the validated domain is refused where a line needs it."""
+        self.material, self.loss_scale = self._admissible(values)
+        self._memo = None
+
+    def _admissible(self, values: dict) -> tuple[Rubber, float]:
+        """The rubber and loss scale of these parameters on top of the present ones, or an InputError."""
         params = self.material.parameters()
         scale = self.loss_scale
         for k, v in values.items():
@@ -179,8 +181,42 @@ class ReducedBushing:
         why = evaluation.bushing_parameter_problem(material.model, material.values(), scale)
         if why is not None:
             raise InputError(f"bushing {self.name!r}: {values} refused: {why}")
-        self.material, self.loss_scale = material, float(scale)
-        self._memo = None
+        return material, float(scale)
+
+    def variant_stiffness(self, variants: list[dict], f_hz) -> np.ndarray:
+        """D (n_variants, n_f, 12, 12) of many parameter sets at once (each as :meth:`set_parameters` takes it,
+        on top of the present parameters, which stay as they are) — what :meth:`dynamic_stiffness` gives after
+        :meth:`set_parameters` for each, from the lines' spectra (:meth:`prepare_variants`, made here if
+        missing) with the same checks. The data need no reciprocity or passivity check: D is symmetric by
+        construction, and an admissible rubber (Im G* ≥ 0, K real) gives Im A ⪰ 0 for the condensed harmonic
+        matrix A = G* A_dev + K V − ω²ρ M, whose Schur complement D then has Im D ⪰ 0
+        (xᴴ Im(D) x = zᴴ Im(A) z with z the interior solution of x)."""
+        f_hz = np.atleast_1d(np.asarray(f_hz, float))
+        chosen = [self._admissible(v) for v in variants]
+        K, rho = self.material.bulk_modulus, self.material.rho
+        if any(m.bulk_modulus != K or m.rho != rho for m, _ in chosen):  # the spectra are of one K and ρ
+            out = np.empty((len(chosen), len(f_hz), 12, 12), complex)
+            for k, (m, scale) in enumerate(chosen):
+                out[k] = self._direct(evaluation.scaled_loss(m.shear_modulus(f_hz), scale), m, f_hz)
+            return out
+        spectral = self._spectral
+        if spectral is None or not spectral.matches(f_hz, K, rho):
+            kept = self._spectral_kept
+            spectral = kept if kept is not None and kept.matches(f_hz, K, rho) else SpectralLines(self.harmonics, K, rho, f_hz)
+            self._spectral_kept = spectral
+        G = np.array([evaluation.scaled_loss(m.shear_modulus(f_hz), scale) for m, scale in chosen])
+        for Gs in G:
+            self._check_lines(Gs, K, rho, f_hz)
+        return spectral.stiffness_batch(G, lambda s, k: evaluation.bushing_line(G[s, k], K, rho, f_hz[k],
+                                                                                  self.harmonics))
+
+    def _direct(self, G, material, f_hz) -> np.ndarray:
+        K, rho = material.bulk_modulus, material.rho
+        D = np.empty((len(f_hz), 12, 12), complex)
+        for k, f in enumerate(f_hz):
+            self._check_line(G[k], K, rho, f)
+            D[k] = evaluation.bushing_line(G[k], K, rho, f, self.harmonics)
+        return D
 
     def close(self) -> None:
         pass
@@ -238,6 +274,7 @@ class SpectralLines:
             blocks = [evaluation.bushing_spectrum(m, bulk, rho, self.f_hz[k:k + 256])
                       for k in range(0, len(self.f_hz), 256)]
             self.parts[n] = (m["qq_dev"], *(np.concatenate([b[i] for b in blocks]) for i in range(1, 5)))
+        self.products = {n: evaluation.bushing_spectral_products(p) for n, p in self.parts.items()}
         self.ok = np.ones(len(self.f_hz), bool)  # lines whose spectral D passed its checks
         self.checked = np.full(len(self.f_hz), np.inf)  # the smallest |G|/K each line was checked at
 
@@ -258,6 +295,27 @@ class SpectralLines:
             self.checked[check] = mu[check]
         for k in np.flatnonzero(~self.ok):
             D[k] = ref[int(k)] if int(k) in ref else direct(int(k))
+        return D
+
+    def stiffness_batch(self, G, direct) -> np.ndarray:
+        """:meth:`stiffness` of many shear moduli at once: D (n_s, n_f, 12, 12) at G (n_s, n_f);
+        ``direct(s, k)``: line k's direct solve at variant s. A line is checked (the same rule) at the softest
+        of the variants where the rule asks for one — the one its rounding is largest at."""
+        G = np.asarray(G, complex)
+        D = evaluation.bushing_assemble(*(evaluation.bushing_spectral_many(self.parts[n], self.products[n], G, self.bulk)
+                                          for n in (0, 1)))
+        mu = np.abs(G) / self.bulk
+        soft = mu.argmin(axis=0)  # per line, the variant of the smallest |G|/K
+        lines = np.arange(G.shape[1])
+        mu_min = mu[soft, lines]
+        check = np.flatnonzero(self.ok & evaluation.spectral_needs_check(mu_min, self.checked))
+        if check.size:
+            ref = np.array([direct(int(soft[k]), int(k)) for k in check])
+            self.ok[check] = evaluation.spectral_agrees(D[soft[check], check], ref)
+            self.checked[check] = mu_min[check]
+        for k in np.flatnonzero(~self.ok):
+            for s in range(G.shape[0]):
+                D[s, k] = direct(s, int(k))
         return D
 
 

@@ -105,7 +105,7 @@ class Objective:
         """Band levels [dB] of the parameter vectors X (n, d), nominal placements otherwise."""
         X = np.atleast_2d(X)
         pts = [dict(zip(self.keys, row)) for row in X.tolist()]
-        res = evaluate_points(self.model, pts)
+        res = evaluate_points(self.model, pts, keep=("power_total", "target_pressure"))
         self.evaluations += len(pts)
         kind = self.objective[0]
         if kind == "power":

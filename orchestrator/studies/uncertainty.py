@@ -161,7 +161,7 @@ def run_study(system: str, samples: list[str], n: int, out: str, method: str = "
         points = [dict(zip(keys, row)) for row in values.tolist()]
         prepare_output_folder(out)
         res = run_points(model, points, out, scheduler=scheduler, chunk_size=chunk_size, workers=workers,
-                         progress=progress)
+                         progress=progress, keep=("power_total", "target_pressure"))
         P = res["power_total"]  # (n, n_f, n_loads)
         levels = band_levels(f, P, bands)
         rho = rank_correlation(values, levels)
