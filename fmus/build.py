@@ -25,6 +25,7 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
+import threading
 import uuid
 import warnings
 import zipfile
@@ -93,12 +94,20 @@ def _compiler(env: str, names) -> str | None:
     return next((shutil.which(n) for n in names if shutil.which(n)), None)
 
 
+_COMPILING = threading.Lock()  # one compiler run at a time in a process: a second caller waits for the first's
+
+
 def _compile(kind: str, cmd_of, sources, suffix: str) -> Path:
     """Compile ``sources`` once per machine and source version into the cache; returns the library."""
     key = _source_hash(sources) + "-" + hashlib.sha256(" ".join(cmd_of("OUT")).encode()).hexdigest()[:8]
     target = _cache_dir() / "fmu-binaries" / f"{kind}-{key}{suffix}"
     if target.exists():
         return target
+    with _COMPILING:
+        return target if target.exists() else _compile_now(kind, cmd_of, target, suffix)
+
+
+def _compile_now(kind: str, cmd_of, target: Path, suffix: str) -> Path:
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="uci_cc_") as tmp:
         out = Path(tmp) / f"lib{suffix}"
@@ -108,6 +117,26 @@ def _compile(kind: str, cmd_of, sources, suffix: str) -> Path:
                              + proc.stderr[-2000:])
         os.replace(out, target)
     return target
+
+
+def compile_ahead(native: bool = False) -> threading.Thread:
+    """Compile the binaries FMUs of this kind need (once per machine: the first build on a fresh machine)
+    in a background thread while other work goes on — the parts' reductions; a build that needs one before
+    it is done waits for it. A compiler error is left to that build, which reports it."""
+
+    def run():
+        try:
+            if native:
+                native_library()
+                native_library_win64()
+            else:
+                export_library()
+        except InputError:
+            pass
+
+    t = threading.Thread(target=run, name="uci-compile", daemon=True)
+    t.start()
+    return t
 
 
 def export_library() -> Path | None:

@@ -84,12 +84,18 @@ def key(kind: str, module: str, params: dict) -> str:
     return h.hexdigest()[:16]
 
 
+def entry(kind: str, module, params: dict) -> str | None:
+    """The cache file of a part of ``kind`` with these (complete) build parameters; None: no cache."""
+    d = cache_dir()
+    return None if d is None else os.path.join(d, f"{kind}-{key(kind, module.__name__, params)}.npz")
+
+
 def cached(kind: str, module, params: dict, build):
     """``build()`` or its earlier result for the same kind, parameters and sources."""
-    d = cache_dir()
-    if d is None:
+    path = entry(kind, module, params)
+    if path is None:
         return build()
-    path = os.path.join(d, f"{kind}-{key(kind, module.__name__, params)}.npz")
+    d = os.path.dirname(path)
     if os.path.exists(path):
         try:
             return load_component(path)

@@ -12,7 +12,7 @@ from fmus.ssp import export_ssp
 
 from .io import all_or_nothing, final_path, prepare_output_folder
 from .pins import write_manifest
-from .registry import BUILTIN, make_builtin_recorded, model_ntf, shipped_parts
+from .registry import BUILTIN, make_builtin_recorded, model_ntf, prebuild, shipped_parts
 from .results import run_system
 from .studies.orientation import run_study
 from .system import load_system
@@ -24,7 +24,7 @@ def build_fmus(names=None, out: str = ".", quick: bool = False, progress: bool =
     the C kind."""
     from tqdm import tqdm
 
-    from fmus.build import build_fmu
+    from fmus.build import build_fmu, compile_ahead
 
     parts = shipped_parts(quick)
     selected = list(names or parts)
@@ -33,6 +33,8 @@ def build_fmus(names=None, out: str = ".", quick: bool = False, progress: bool =
         raise InputError(f"unknown component(s) {unknown}; the package ships {list(parts)} "
                          "(or use --system suspension)")
     prepare_output_folder(out)
+    compile_ahead(native)  # a fresh machine's FMU binaries, while the parts are reduced
+    prebuild([(*parts[n], n) for n in selected], progress)
     lines = []
     for name in tqdm(selected, desc="build", unit="FMU", disable=not progress):
         kind, params = parts[name]
@@ -47,7 +49,7 @@ def build_system_fmus(system: str, names=None, out: str = ".", progress: bool = 
     """``uci build --system S``: one FMU per built-in component instance of a system (bushing1.fmu, …)."""
     from tqdm import tqdm
 
-    from fmus.build import build_fmu
+    from fmus.build import build_fmu, compile_ahead
 
     spec = load_system(system)
     unknown = set(names or []) - set(spec.components)
@@ -60,6 +62,8 @@ def build_system_fmus(system: str, names=None, out: str = ".", progress: bool = 
         raise InputError(f"system {spec.name!r}: no built-in component to build an FMU of ({others} are FMUs or "
                          "files already; uci export-ssp turns component files into FMUs)")
     prepare_output_folder(out)
+    compile_ahead(native)  # a fresh machine's FMU binaries, while the parts are reduced
+    prebuild([(spec.components[n].kind, spec.components[n].parameters, n) for n in selected], progress)
     lines = []
     for name in tqdm(selected, desc=f"build {spec.name}", unit="FMU", disable=not progress):
         c = spec.components[name]

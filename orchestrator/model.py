@@ -22,7 +22,7 @@ from components.coupling import PLACEMENT_PARAMS, Coupling, Response, path_names
 from components.errors import InputError, UCIWarning
 from components.tpa import contributions
 
-from .registry import make_component, model_ntf
+from .registry import make_component, model_ntf, prebuild
 from .system import ModelNTF, SystemSpec, load_system
 
 
@@ -320,6 +320,7 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
 
                 check_pin(c.sha256, path, f"{spec.path}: component {name!r} (--fmus {fmu_dir})")
             c.kind, c.fmu, c.parameters = None, path, fmu_parameters(c, path, f"{spec.path}: --fmus {fmu_dir}")
+    prebuild([(c.kind, c.parameters, n) for n, c in spec.components.items() if c.kind is not None], progress)
     comps = {}
     try:
         for name, c in tqdm(spec.components.items(), desc=f"components of {spec.name}", disable=not progress,

@@ -7,6 +7,9 @@ cache (:mod:`orchestrator.cache`). :func:`shipped_parts` names the parts ``uci b
 from __future__ import annotations
 
 import json
+import multiprocessing as mp
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from components.contract import outputs_of
 from components.errors import InputError
@@ -16,7 +19,7 @@ from components.parts.base import take
 from components.parts.cross_structure import PARTS as TEST_STRUCTURE_PARTS
 from fmus.model_description import build_record
 
-from .cache import cached
+from .cache import cached, entry
 from .system import ModelNTF, load_system
 
 
@@ -26,6 +29,57 @@ def make_builtin(kind: str, parameters: dict, name: str):
     Parameters the kind's module lists (``PARAMETERS``) build it; any other is a tunable parameter of the
     component (``loss_scale``, a bushing's ``rubber.G0`` …), set afterwards."""
     return make_builtin_recorded(kind, parameters, name)[0]
+
+
+def prebuild(parts, progress: bool = True) -> None:
+    """Reduce the cached built-in parts among ``parts`` [(kind, parameters, name)] that the disk cache lacks
+    side by side, one process per core, so that the builds that follow load them from the cache (a cold
+    ``uci build --system suspension``: the arm on one core, the bushing and the body on the other, 36.8 s
+    against 61.9 s one after the other; each worker's MKL on one thread). Parts with the same build
+    parameters are reduced once. Fewer than two missing parts, or no cache: nothing (they are built where
+    they are asked for). A part whose build fails here is left to that later build, which reports it."""
+    todo = {}
+    for kind, parameters, name in parts:
+        module = BUILTIN.get(kind)
+        if module is None or not module.CACHED:
+            continue
+        build = {k: v for k, v in parameters.items() if k in module.PARAMETERS}
+        try:
+            path = entry(kind, module, take(build, module.PARAMETERS, f"component {name!r}"))
+        except InputError:
+            continue
+        if path is not None and not os.path.exists(path):
+            todo.setdefault(path, (kind, build, name))
+    n = min(len(todo), os.cpu_count() or 1, 2)
+    if n < 2:
+        return
+    from tqdm import tqdm
+
+    ex = ProcessPoolExecutor(n, mp_context=mp.get_context("spawn"), initializer=_prebuild_worker,
+                             initargs=(os.getpid(),))
+    try:
+        futs = [ex.submit(_prebuild_one, *job) for job in todo.values()]
+        for fut in tqdm(as_completed(futs), total=len(futs), desc="reducing parts", unit="part",
+                        disable=not progress):
+            fut.exception()  # a failed part is built (and reported) again where it is asked for
+    except BaseException:
+        procs = list(getattr(ex, "_processes", {}).values())
+        ex.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            p.kill()
+        raise
+    ex.shutdown()
+
+
+def _prebuild_worker(parent_pid: int) -> None:
+    from fmus.workers import die_with_parent, one_blas_thread
+
+    die_with_parent(parent_pid)
+    one_blas_thread()  # one per core: a cold suspension build 36.8 s; with MKL's two threads each 49.2 s
+
+
+def _prebuild_one(kind: str, build: dict, name: str) -> None:
+    make_builtin_recorded(kind, build, name)
 
 
 def make_builtin_recorded(kind: str, parameters: dict, name: str):

@@ -599,7 +599,7 @@ def test_a_thin_bushing_wall_is_refused_before_meshing():
 
 MESH_CASES = {
     "an arm meshed at 6 mm": ("link_arm", {"mesh_size": 0.006}, r"assembling K and M on 6127 hex elements of order 2 "
-                                                               r"needs about 4.49 GiB"),
+                                                               r"needs about 2.25 GiB"),
     "a body meshed at 12 mm": ("car_body", {"mesh_size": [0.012, 0.012, 0.012]}, r"assembling K and M on \d+ hex "),
     "a rim of 360 sectors": ("rim", {"n_theta": 360, "mesh_size": 0.01}, r"assembling K and M on \d+ hex "),
 }
@@ -607,7 +607,7 @@ MESH_CASES = {
 
 @pytest.mark.parametrize("case", sorted(MESH_CASES))
 def test_a_mesh_too_fine_for_memory_is_refused_before_assembly(case, monkeypatch):
-    """A mesh size inside the grid-cell limit can still ask for more memory than the machine has (0.76 MB of
+    """A mesh size inside the grid-cell limit can still ask for more memory than the machine has (0.39 MB of
     assembly per quadratic hexahedron): refused from the element count, before any matrix is allocated, naming
     the component, the estimate and the limit."""
     import time

@@ -121,3 +121,34 @@ def test_system_files_of_version_0_1_still_load_and_run(tmp_path):
     assert np.abs(new - old).max() <= 1e-12 * np.abs(old).max()
     assert sorted(os.listdir(tmp_path / "o")) == ["path_share.csv", "power.csv", "power.png", "power_dof.png",
                                                   "results.h5"]
+
+
+def test_missing_parts_are_reduced_side_by_side_into_the_cache(tmp_path, monkeypatch):
+    """prebuild reduces the cached parts the cache lacks in worker processes (one per core, identical build
+    parameters once), so the builds that follow load them; a part that cannot be built there is left to its
+    own build, which reports it with the usual message; with no cache it does nothing."""
+    import glob
+    import time
+
+    from components.errors import InputError
+    from orchestrator import registry
+
+    monkeypatch.setenv("UCI_CACHE", str(tmp_path / "cache"))
+    parts = [("cross_structure", {"part": "sub1", "mesh_size": 0.02}, "a"),
+             ("cross_structure", {"part": "sub2", "mesh_size": 0.02}, "b"),
+             ("cross_structure", {"part": "sub1", "mesh_size": 0.02}, "c"),  # the same as a
+             ("tyre", {}, "t")]  # not cached
+    registry.prebuild(parts, progress=False)
+    assert len(glob.glob(str(tmp_path / "cache" / "cross_structure-*.npz"))) == 2
+    made = {n: registry.make_builtin(k, p, n) for k, p, n in parts[:2]}
+    fresh = registry.make_builtin("cross_structure", {"part": "sub2", "mesh_size": 0.02}, "b")
+    assert np.array_equal(made["b"].dynamic_stiffness([50.0])[0], fresh.dynamic_stiffness([50.0])[0])
+    bad = [("cross_structure", {"part": "sub3", "mesh_size": 0.02, "e_rel": -1.0}, "x"),
+           ("cross_structure", {"part": "sub4", "mesh_size": 0.02, "e_rel": -1.0}, "y")]
+    registry.prebuild(bad, progress=False)  # the workers fail: nothing cached, no error here …
+    with pytest.raises(InputError, match="component 'x'"):  # … the build where it is asked for reports it
+        registry.make_builtin(*bad[0][:2], "x")
+    monkeypatch.setenv("UCI_CACHE", "off")
+    t = time.perf_counter()
+    registry.prebuild([("cross_structure", {"part": "sub5", "mesh_size": 0.02}, "z")] * 2, progress=False)
+    assert time.perf_counter() - t < 0.5

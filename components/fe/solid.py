@@ -50,44 +50,71 @@ def unit_mass(u, v, _):
 
 def element_matrices(basis: skfem.CellBasis, lam: float, mu: float, chunk: int = 512):
     """Global stiffness (per unit E: Lamé λ, μ) and unit-density mass of the vector field on the scalar
-    ``basis`` (DOF 3k + c = component c of scalar DOF k, scikit-fem's vector layout), as COO data.
+    ``basis`` (DOF 3k + c = component c of scalar DOF k, scikit-fem's vector layout).
 
         K_e[(a,i),(b,j)] = ∫ λ ∂ᵢN_a ∂ⱼN_b + μ (δᵢⱼ ∇N_a·∇N_b + ∂ⱼN_a ∂ᵢN_b) dV,
         M_e[(a,i),(b,j)] = δᵢⱼ ∫ N_a N_b dV
 
-    — :func:`elastic_stiffness` and :func:`unit_mass` on the same quadrature."""
+    — :func:`elastic_stiffness` and :func:`unit_mass` on the same quadrature.
+
+    Assembled on the scalar pattern: the scalar DOF pairs (a, b) of every element are sorted into the
+    scalar CSR pattern once (:func:`_scalar_plan`); in the vector CSR each scalar entry is a 3 × 3 block, so
+    K's entry ((a,i),(b,j)) has a known place, and each block of elements is added into K's data there
+    (``np.add.at``, in element order). No COO list of (3n)² index pairs per element is made, converted and
+    sorted: the assembly touches a fraction of the memory, and on a machine where first touching memory is
+    dear that is most of its time (the arm: 3–10× faster). M is the scalar mass ⊗ I₃ (the values of
+    assembling M_e, without its structural zeros). Equal to the COO assembly to round-off (the order of
+    the sums differs), and to scikit-fem's forms (``tests/test_solvers.py``)."""
     n = basis.Nbfun
     G = np.stack([basis.basis[a][0].grad for a in range(n)])  # (n, 3, nel, nq)
     N = np.stack([np.asarray(basis.basis[a][0]) for a in range(n)])  # (n, nel, nq)
     dx = basis.dx  # (nel, nq)
     edofs = basis.element_dofs  # (n, nel)
-    nel = edofs.shape[1]
-    eye = np.eye(3)
-    rows, cols, kv, mv = [], [], [], []
+    nel, nd = edofs.shape[1], basis.N
+    indptr, indices, pos = _scalar_plan(edofs, nd)  # pos (nel, n, n): place of (a, b) in the scalar CSR
+    length = np.diff(indptr)
+    r = edofs.T  # (nel, n): each element row's scalar DOF
+    # entry ((r, i), (c, j)) of the vector CSR: row 3r + i starts at 9·indptr[r] + 3·i·len(r), and c's block
+    # of three columns at 3·(rank of c in row r) after it, so its place is 6·indptr[r] + 3·pos + 3·i·len(r) + j
+    ij = np.arange(3)
+    kdata, mdata = np.zeros(9 * indices.size), np.zeros(indices.size)
     for s in range(0, nel, chunk):
         e = slice(s, min(s + chunk, nel))
         g = np.transpose(G[:, :, e], (2, 3, 0, 1)).reshape(-1, dx.shape[1], 3 * n)  # (ne, nq, 3n): index 3a+i
         w = dx[e][:, :, None]
         P = np.matmul(np.transpose(g, (0, 2, 1)), g * w).reshape(-1, n, 3, n, 3)  # Σ_q ∂ᵢN_a ∂ⱼN_b dV
-        Ke = lam * P + mu * (np.einsum("eakbk,ij->eaibj", P, eye) + np.transpose(P, (0, 1, 4, 3, 2)))
+        inner = np.transpose(P, (0, 1, 4, 3, 2)).copy()  # ∂ⱼN_a ∂ᵢN_b, then + δᵢⱼ ∇N_a·∇N_b
+        inner[:, :, ij, :, ij] += np.einsum("eakbk->eab", P)[None]
+        row = (6 * indptr[r[e]])[:, :, None, None, None] + 3 * (ij[:, None, None] * length[r[e]][:, :, None, None, None])
+        place = row + (3 * pos[e])[:, :, None, :, None] + ij  # (ne, n, 3, n, 3)
+        np.add.at(kdata, place.ravel(), (lam * P + mu * inner).ravel())
         v = np.transpose(N[:, e], (1, 2, 0))  # (ne, nq, n)
-        Ms = np.matmul(np.transpose(v, (0, 2, 1)), v * w)  # (ne, n, n)
-        Me = np.einsum("eab,ij->eaibj", Ms, eye)
-        vd = (3 * edofs[:, e].T[:, :, None] + np.arange(3)).reshape(-1, 3 * n)  # (ne, 3n)
-        rows.append(np.repeat(vd, 3 * n, axis=1).ravel())
-        cols.append(np.tile(vd, (1, 3 * n)).ravel())
-        kv.append(Ke.reshape(-1)), mv.append(Me.reshape(-1))
-    shape = (3 * basis.N, 3 * basis.N)
-    r, c = np.concatenate(rows), np.concatenate(cols)
-    K = sp.csr_matrix((np.concatenate(kv), (r, c)), shape=shape)
-    M = sp.csr_matrix((np.concatenate(mv), (r, c)), shape=shape)
-    return K, M
+        np.add.at(mdata, pos[e].ravel(), np.matmul(np.transpose(v, (0, 2, 1)), v * w).ravel())  # ∫ N_a N_b dV
+    vlen = np.repeat(3 * length, 3)  # row 3r + i: for each scalar column c of row r, columns 3c, 3c + 1, 3c + 2
+    vptr = np.zeros(3 * nd + 1, indices.dtype)
+    vptr[1:] = np.cumsum(vlen)
+    rows = np.repeat(np.arange(3 * nd, dtype=indices.dtype), vlen)
+    src = 3 * indptr[rows // 3] + (np.arange(vptr[-1], dtype=indices.dtype) - vptr[rows])
+    K = sp.csr_matrix((kdata, (3 * indices[:, None] + ij).ravel()[src], vptr), shape=(3 * nd, 3 * nd))
+    Ms = sp.csr_matrix((mdata, indices, indptr), shape=(nd, nd))
+    return K, sp.kron(Ms, sp.identity(3, format="csr"), format="csr")
 
 
-#: peak bytes of assembly per entry of the element matrices (K and M in COO, the CSR conversion, the basis
-#: at the quadrature points): measured 0.76 MB per 27-node hexahedron (81² entries) on the link arm at 2 426
-#: and 4 128 elements (peak RSS 2.0 and 3.3 GB).
-ASSEMBLY_BYTES_PER_ENTRY = 120
+def _scalar_plan(edofs, n_dofs: int):
+    """The scalar CSR pattern (indptr, indices: sorted, 32-bit where 9× its entries fit) of all element DOF
+    pairs and, per element, the place of each pair (a, b) in it (nel, n, n)."""
+    n, nel = edofs.shape
+    ed = edofs.T.astype(np.int64)  # (nel, n)
+    uniq, inv = np.unique((ed[:, :, None] * n_dofs + ed[:, None, :]).ravel(), return_inverse=True)
+    idx = np.int32 if 9 * uniq.size < 2**31 - 1 else np.int64
+    indptr = np.searchsorted(uniq // n_dofs, np.arange(n_dofs + 1)).astype(idx)
+    return indptr, (uniq % n_dofs).astype(idx), inv.reshape(nel, n, n).astype(idx)
+
+
+#: peak bytes of assembly per entry of the element matrices (the scalar basis at the quadrature points, its
+#: gradients stacked, K's data and pattern): measured 48 and 45 bytes per (3n)² entry of the 27-node
+#: hexahedra of the link arm at 2 426 and 3 394 elements (peak RSS 0.80 and 1.04 GB), with a margin
+ASSEMBLY_BYTES_PER_ENTRY = 60
 
 _ELEMENTS = {
     (skfem.MeshHex1, 1): (skfem.ElementHex1, 2, 2),
@@ -132,7 +159,9 @@ class FEModel:
         missing = set(self.regions) - set(materials)
         if missing:
             raise InputError(f"no material for region(s) {sorted(missing)}")
-        self.basis = skfem.Basis(self.mesh, self.element, intorder=self._iK)
+        # the vector basis gives the DOF numbering and locations only (the matrices are assembled on scalar
+        # bases): one quadrature point, not the 64 per hexahedron its values would take at the stiffness's order
+        self.basis = skfem.Basis(self.mesh, self.element, intorder=1)
         self.ndof = self.basis.N
         self.nodes = self.basis.doflocs[:, 0::3].T.copy()  # (n_nodes, 3)
         self._Khat: dict[str, sp.csr_matrix] = {}

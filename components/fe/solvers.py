@@ -181,24 +181,23 @@ class _UpperPattern:
 
     def __init__(self, mats):
         n = mats[0].shape[0]
-        rows, cols, vals, which = [], [], [], []
-        for k, A in enumerate(mats):
-            U = sp.triu(sp.coo_matrix(A))
-            rows.append(U.row), cols.append(U.col), vals.append(U.data), which.append(np.full(U.nnz, k))
-        rows.append(np.arange(n)), cols.append(np.arange(n))
-        vals.append(np.zeros(n)), which.append(np.full(n, -1))
-        key = np.concatenate(rows).astype(np.int64) * n + np.concatenate(cols)
-        uniq, inv = np.unique(key, return_inverse=True)
-        self.n, self.nnz = n, uniq.size
-        r = uniq // n
-        self.indices = (uniq % n).astype(np.int32)
-        self.indptr = np.searchsorted(r, np.arange(n + 1)).astype(np.int32)
-        which = np.concatenate(which)
-        allv = np.concatenate(vals)
+        ups = []
+        for A in mats:  # canonical upper triangles: rows sorted, no duplicates
+            U = sp.triu(sp.csr_matrix(A), format="csr")
+            U.sum_duplicates()
+            ups.append(U)
+        ones = [sp.csr_matrix((np.ones(U.nnz), U.indices, U.indptr), shape=(n, n)) for U in ups]
+        S = sum(ones[1:], ones[0]) + sp.identity(n, format="csr")  # positive data: the union of the patterns
+        S.sort_indices()
+        self.n, self.nnz = n, S.nnz
+        self.indices = S.indices.astype(np.int32)
+        self.indptr = S.indptr.astype(np.int32)
+        keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(S.indptr)) * n + S.indices  # sorted: row-major
         self.data = []
-        for k in range(len(mats)):
-            d = np.zeros(uniq.size, dtype=np.result_type(allv.dtype, float))
-            np.add.at(d, inv[which == k], allv[which == k])
+        for U in ups:
+            d = np.zeros(S.nnz, dtype=np.result_type(U.dtype, float))
+            if U.nnz:
+                d[np.searchsorted(keys, np.repeat(np.arange(n, dtype=np.int64), np.diff(U.indptr)) * n + U.indices)] = U.data
             self.data.append(d)
 
     def combine(self, coeffs) -> np.ndarray:
