@@ -159,6 +159,24 @@ def rotate(D: np.ndarray, T: np.ndarray, Tc: np.ndarray):
     return Tt @ (D.reshape(-1, D.shape[-1]) @ Tc).reshape(D.shape), Tt @ T
 
 
+#: bytes of global D per block of lines in :meth:`Coupling.solve` (24-DOF systems: ~1700 lines at once)
+BLOCK_BYTES = 16e6
+
+#: at most this many runs of consecutive global DOFs per component are added block by block in assembly
+RUNS_BY_SLICE = 32
+
+
+def _runs(m: np.ndarray) -> list[tuple[slice, slice]]:
+    """(local, global) slices of the maximal runs of ``m`` that map consecutive local DOFs to consecutive
+    global ones."""
+    if m.size == 0:
+        return []
+    cut = np.flatnonzero(np.diff(m) != 1) + 1
+    starts = np.r_[0, cut]
+    ends = np.r_[cut, m.size]
+    return [(slice(int(a), int(b)), slice(int(m[a]), int(m[a]) + int(b - a))) for a, b in zip(starts, ends)]
+
+
 def path_names(paths) -> list[str]:
     """A name per path ((receiver interface, partner component, partner interface), :meth:`Coupling.paths`):
     the partner component where each is connected to the receiver once (``bushing1``), else
@@ -316,8 +334,15 @@ class Coupling:
             if Dg is None:
                 Dg = np.zeros((D.shape[0], self.n, self.n), complex)
                 Tg = np.zeros((D.shape[0], self.n, T.shape[-1]), complex)
-            Dg[:, m[:, None], m[None, :]] += D
-            Tg[:, m, :] += T
+            runs = _runs(m)
+            if len(runs) <= RUNS_BY_SLICE:  # blocks of consecutive DOFs (interfaces): added by slices, the
+                for li, gi in runs:         # same sums as the scatter below, many times faster on big D
+                    Tg[:, gi, :] += T[:, li, :]
+                    for lj, gj in runs:
+                        Dg[:, gi, gj] += D[:, li, lj]
+            else:
+                Dg[:, m[:, None], m[None, :]] += D
+                Tg[:, m, :] += T
         return Dg, -Tg
 
     def reference_scale(self) -> np.ndarray:
@@ -377,9 +402,19 @@ class Coupling:
                              f"singular value {smin[bad[0]]:.2g}): {why}")
 
     def solve(self, parts: dict, f_hz, check: bool = True) -> np.ndarray:
-        """U (n_f, n, n_loads) of the assembled ``parts`` (see :meth:`assemble`)."""
-        Dg, rhs = self.assemble(parts)
-        return self._solve(Dg, rhs, f_hz, check)
+        """U (n_f, n, n_loads) of the assembled ``parts`` (see :meth:`assemble`), in blocks of lines whose
+        global D stays within :data:`BLOCK_BYTES` (a mesh-sized interface: 100 lines × 1 500 DOFs would be a
+        3.6 GB array first touched, page by page); the lines are independent, so the result is the same."""
+        f_hz = np.atleast_1d(np.asarray(f_hz, float))
+        step = max(1, int(BLOCK_BYTES // (16 * self.n**2)))
+        if step >= len(f_hz):
+            return self._solve(*self.assemble(parts), f_hz, check)
+        out = []
+        for k in range(0, len(f_hz), step):
+            lines = slice(k, k + step)
+            out.append(self._solve(*self.assemble({c: (D[lines], T[lines]) for c, (D, T) in parts.items()}),
+                                   f_hz[lines], check))
+        return np.concatenate(out)
 
     def unit_response(self, parts: dict, dofs, f_hz, check: bool = True) -> np.ndarray:
         """U (n_f, n, k) of the assembled ``parts`` (their D′ only) under a unit force or moment at each of

@@ -126,3 +126,24 @@ def test_truncated_inner_modes_converge_in_the_high_band():
         errs.append(band_rel_diff(f, r, r_dir)["high"])
     assert errs[0] > 3 * errs[1] > 9 * errs[2]
     assert errs[2] < 2e-3
+
+
+def test_blockwise_assembly_and_solve_equal_the_scatter_of_all_lines(structure, monkeypatch):
+    """The classic-CB test structure (mesh-sized interfaces, node maps in several runs): the assembly by runs
+    of consecutive DOFs equals the scatter, and the solve in blocks of lines the solve of all at once, exactly."""
+    from components import coupling
+
+    red = {k: craig_bampton(s, "nodal", modes=5) for k, s in structure.substructures.items()}
+    cp = Coupling(red, structure.connections)
+    parts = {n: cp.to_global(n, *(lambda D, T: (D, T[..., None]))(*c.dynamic_stiffness(F, "F" if "F" in c.load_cases
+                                                                                         else None)))
+             for n, c in red.items()}
+    runs = [len(coupling._runs(m)) for m in cp.maps.values()]
+    assert 1 < max(runs) <= coupling.RUNS_BY_SLICE  # by slices, some component in several runs
+    ref_D, ref_r = cp.assemble(parts)
+    U = cp.solve(parts, F)
+    monkeypatch.setattr(coupling, "RUNS_BY_SLICE", 0)  # scatter only
+    D, r = cp.assemble(parts)
+    assert np.array_equal(D, ref_D) and np.array_equal(r, ref_r)
+    monkeypatch.setattr(coupling, "BLOCK_BYTES", 1.0)  # one line per block
+    assert np.array_equal(cp.solve(parts, F), U)
