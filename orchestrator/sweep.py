@@ -203,12 +203,15 @@ BATCH = 4
 
 def _batch_run(model, points, i, changing) -> int:
     """How many points from ``i`` on vary exactly the components ``changing`` in a way one stacked
-    evaluation takes: the receiver fixed, every tuned component :class:`HasBatchedVariants`; 0: none."""
+    evaluation takes: the receiver fixed, a tunable varied and every tuned component
+    :class:`HasBatchedVariants`; 0: none. Runs of placements alone stay with :meth:`Variants.evaluate`, one
+    move at a time: stacking them measured 1.1–1.4× slower (the orientation study's 240 points)."""
     if not changing or len(changing) == len(model.components) or model.spec.receiver in changing:
         return 0
     k = i
     while k < len(points) and tuple(sorted({c for c, _ in points[k]})) == changing and all(
-            p in PLACEMENT_PARAMS or isinstance(model.components[c], HasBatchedVariants) for c, p in points[k]):
+            p in PLACEMENT_PARAMS or isinstance(model.components[c], HasBatchedVariants) for c, p in points[k]) \
+            and any(p not in PLACEMENT_PARAMS for _, p in points[k]):
         k += 1
     return k - i
 

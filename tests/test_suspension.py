@@ -219,7 +219,8 @@ def test_rubber_variants_equal_direct_evaluation(model):
 
 def test_monte_carlo_batches_equal_the_full_solve(model):
     """Points evaluated as stacked batches (both bushings' rubber and angles; then, after a point solved on
-    its own that re-rubbers bushing 1 and damps the body, a rotation alone, which must be on the base rubber)
+    its own that re-rubbers bushing 1 and damps the body, a batch that only turns bushing 1, which must be
+    back on its base rubber)
     give the full solve's power and pressures to 1e-10; ``keep`` returns only what was asked for."""
     from components.tpa import NoiseTransferFunctions
     from orchestrator import sweep
@@ -233,9 +234,11 @@ def test_monte_carlo_batches_equal_the_full_solve(model):
             ("bushing2", "loss_scale"): rng.uniform(0.8, 1.2), ("bushing2", "angle_z"): rng.uniform(-3, 3)}
            for _ in range(sweep.BATCH + 3)]  # more than one batch
     pts += [{("bushing1", "rubber.G0"): 0.9 * g0, ("car", "loss_scale"): 0.8},  # solved one at a time …
-            {("bushing1", "angle_x"): 4.0, ("bushing2", "angle_z"): 1.0}]  # … then a batch on the base rubber
+            {("bushing1", "angle_x"): 4.0, ("bushing2", "loss_scale"): 1.1}]  # … then a batch: bushing 1 on its base rubber
     assert sweep._batch_run(model, pts, 0, ("bushing1", "bushing2")) == sweep.BATCH + 3
     assert sweep._batch_run(model, pts, sweep.BATCH + 3, ("bushing1", "car")) == 0
+    assert sweep._batch_run(model, pts, sweep.BATCH + 4, ("bushing1", "bushing2")) == 1
+    assert sweep._batch_run(model, [{("bushing1", "angle_x"): 1.0}], 0, ("bushing1",)) == 0  # placements alone
     fast = sweep.evaluate_points(model, pts, keep=("power_total", "target_pressure"))
     full = sweep.evaluate_points(model, pts, condense=False)
     assert set(fast) == {"power_total", "target_pressure"}
