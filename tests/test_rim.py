@@ -64,6 +64,7 @@ def test_hub_held_on_its_contact_annulus(coarse_rim2):
     assert r.min() >= d.bore_radius * np.cos(np.pi / 16) - 1e-9 and d.hub_contact_radius < d.hub_radius
 
 
+@pytest.mark.slow  # ~20 s: a refinement series of rim meshes; CI runs the slow tests too (.ci/run)
 def test_mass_and_stiffness_converge_under_refinement():
     """FE mass → the exact volume's mass as the polygon refines; the flange stiffness under the hammer
     patch decreases (a displacement FE bounds it from above) as the patch mesh refines, and is resolved

@@ -24,6 +24,7 @@ from suspension_rig import (  # noqa: F401  (fixtures: model needs base_model ne
 )
 
 
+@pytest.mark.slow  # ~50 s: two unreduced FE condensations; CI runs the slow tests too (.ci/run)
 def test_steel_parts_against_unreduced_fe():
     """CB-UCI D(ω) of the arm and the car body vs the exact condensation of their unreduced FE
     models; and the car body looks like a car body (modes in 0–500 Hz, 1e6–1e8 N/m at the mounts)."""
