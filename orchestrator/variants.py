@@ -55,6 +55,23 @@ class Variants:
     def is_current(self) -> bool:
         return not self.stale()
 
+    def _current(self):
+        """The system, once the condensation is known to be of its present fixed components."""
+        stale = self.stale()
+        if stale:
+            raise ModelError(f"{self.system.spec.path}: the condensation is stale: fixed component(s) {stale} "
+                             "changed since it was made")
+        return self.system
+
+    def _receiver_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """([G; D′_r G], [g; D′_r g + T′_r]): the fixed receiver's motion and force from U_c, made once."""
+        if self._receiver_map is None:
+            cpl = self.condensed.coupling
+            G, g = self.condensed.rows(cpl.maps[self.system.spec.receiver])
+            D_r, T_r = self.system.parts(cpl)[self.system.spec.receiver]
+            self._receiver_map = (np.concatenate([G, D_r @ G], axis=1), np.concatenate([g, D_r @ g + T_r], axis=1))
+        return self._receiver_map
+
     def evaluate(self, moves: list[dict]) -> tuple[np.ndarray, np.ndarray | None]:
         """The results of :meth:`orchestrator.model.System.evaluate` for many placements of the changing
         components, the rest as it is now: ``moves`` [{component: Placement}] → the power into the receiver
@@ -65,21 +82,13 @@ class Variants:
         and motion alone: with the receiver fixed, U_r = G U_c + g (:meth:`Condensed.rows`) and
         F_r = D′_r U_r + T′_r = (D′_r G) U_c + (D′_r g + T′_r) (Eq 5.1), mapped once per condensation;
         power ½ Re(F_r · (iω U_r)*) = ½ ω Im(F_r · U_r*) (Eq 5.3)."""
-        s = self.system
-        stale = self.stale()
-        if stale:
-            raise ModelError(f"{s.spec.path}: the condensation is stale: fixed component(s) {stale} changed "
-                             "since it was made")
+        s = self._current()
         rec, cond = s.spec.receiver, self.condensed
         cpl = cond.coupling
         w = (2 * np.pi * s.f_hz)[:, None, None]
         fixed_rec = rec not in self.changing
         if fixed_rec:
-            if self._receiver_map is None:
-                G, g = cond.rows(cpl.maps[rec])
-                D_r, T_r = s.parts(cpl)[rec]
-                self._receiver_map = (np.concatenate([G, D_r @ G], axis=1), np.concatenate([g, D_r @ g + T_r], axis=1))
-            GH, gh = self._receiver_map  # [U_r; F_r] = [G; D′_r G] U_c + [g; D′_r g + T′_r]
+            GH, gh = self._receiver_rows()  # [U_r; F_r] = [G; D′_r G] U_c + [g; D′_r g + T′_r]
             nr = GH.shape[1] // 2
         H_ntf = s.ntf_lines()
         power, pressure = [], []
@@ -110,11 +119,7 @@ class Variants:
         The same equations as :meth:`evaluate` on stacked arrays: the changing components' D of every variant
         from one call each, T_cᵀ D T_c for all variants and lines as one stacked product, and one stacked
         solve of the condensed system — no work per variant but its placement's connection check."""
-        s = self.system
-        stale = self.stale()
-        if stale:
-            raise ModelError(f"{s.spec.path}: the condensation is stale: fixed component(s) {stale} changed "
-                             "since it was made")
+        s = self._current()
         rec, cond = s.spec.receiver, self.condensed
         if rec in self.changing:
             raise ModelError(f"{s.spec.path}: batched variants need the receiver {rec!r} fixed")
@@ -132,11 +137,7 @@ class Variants:
                 D = comp.variant_stiffness(tuned, f)
                 checks.check_finite(f"component {n!r} ({s.spec.components[n].source})", f, D, T)
             parts[n] = _rotated(D, T, [c.transform(n) for c in moved])
-        if self._receiver_map is None:
-            G, g = cond.rows(cpl.maps[rec])
-            D_r, T_r = s.parts(cpl)[rec]
-            self._receiver_map = (np.concatenate([G, D_r @ G], axis=1), np.concatenate([g, D_r @ g + T_r], axis=1))
-        GH, gh = self._receiver_map
+        GH, gh = self._receiver_rows()
         nr = GH.shape[1] // 2
         UF = GH @ cond.solve_changing(parts) + gh  # (n_s, n_f, 2 n_r, n_loads)
         U_r, F = UF[..., :nr, :], UF[..., nr:, :]
