@@ -7,9 +7,7 @@ cache (:mod:`orchestrator.cache`). :func:`shipped_parts` names the parts ``uci b
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
 import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from components.contract import outputs_of
 from components.errors import InputError
@@ -20,6 +18,7 @@ from components.parts.cross_structure import PARTS as TEST_STRUCTURE_PARTS
 from fmus.model_description import build_record
 
 from .cache import cached, entry
+from .pool import run_jobs, workers_for
 from .system import ModelNTF, load_system
 
 
@@ -50,32 +49,8 @@ def prebuild(parts, progress: bool = True) -> None:
             continue
         if path is not None and not os.path.exists(path):
             todo.setdefault(path, (kind, build, name))
-    n = min(len(todo), os.cpu_count() or 1, 2)
-    if n < 2:
-        return
-    from tqdm import tqdm
-
-    ex = ProcessPoolExecutor(n, mp_context=mp.get_context("spawn"), initializer=_prebuild_worker,
-                             initargs=(os.getpid(),))
-    try:
-        futs = [ex.submit(_prebuild_one, *job) for job in todo.values()]
-        for fut in tqdm(as_completed(futs), total=len(futs), desc="reducing parts", unit="part",
-                        disable=not progress):
-            fut.exception()  # a failed part is built (and reported) again where it is asked for
-    except BaseException:
-        procs = list(getattr(ex, "_processes", {}).values())
-        ex.shutdown(wait=False, cancel_futures=True)
-        for p in procs:
-            p.kill()
-        raise
-    ex.shutdown()
-
-
-def _prebuild_worker(parent_pid: int) -> None:
-    from fmus.workers import die_with_parent, one_blas_thread
-
-    die_with_parent(parent_pid)
-    one_blas_thread()  # one per core: a cold suspension build 36.8 s; with MKL's two threads each 49.2 s
+    if workers_for(len(todo)) >= 2:  # a failed part is built (and reported) again where it is asked for
+        run_jobs(_prebuild_one, list(todo.values()), "reducing parts", progress, errors="keep")
 
 
 def _prebuild_one(kind: str, build: dict, name: str) -> None:

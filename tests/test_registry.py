@@ -152,3 +152,17 @@ def test_missing_parts_are_reduced_side_by_side_into_the_cache(tmp_path, monkeyp
     t = time.perf_counter()
     registry.prebuild([("cross_structure", {"part": "sub5", "mesh_size": 0.02}, "z")] * 2, progress=False)
     assert time.perf_counter() - t < 0.5
+
+
+def test_jobs_on_processes_keep_their_order_and_their_errors():
+    """run_jobs: the results in job order whichever finishes first; a failing job's error is raised as it
+    was (errors="raise") or kept in its place (errors="keep")."""
+    import math
+
+    from orchestrator.pool import run_jobs
+
+    assert run_jobs(math.sqrt, [(9.0,), (4.0,), (1.0,)], "jobs", progress=False) == [3.0, 2.0, 1.0]
+    with pytest.raises(ValueError, match="math domain error"):
+        run_jobs(math.sqrt, [(4.0,), (-1.0,)], "jobs", progress=False)
+    kept = run_jobs(math.sqrt, [(-1.0,), (4.0,)], "jobs", progress=False, errors="keep")
+    assert isinstance(kept[0], ValueError) and kept[1] == 2.0

@@ -12,7 +12,8 @@ from components.parts import rim
 from ..io import all_or_nothing, frequency_grid, prepare_output_folder, save_figure, write_csv
 from ..model import build_system
 from ..plotting import pyplot as _plt
-from ..registry import make_builtin
+from ..pool import run_jobs
+from ..registry import make_builtin, prebuild
 
 #: the five rims of thesis Table 6.1 (description, mass kg, static stiffness kN/m)
 TABLE_6_1 = {
@@ -89,7 +90,6 @@ def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, f
     patch_mesh : float, optional
         Element size under the patch [m] (default ``patch / 3``).
     """
-    from tqdm import tqdm
 
     names = list(rims or rim.DESIGNS)
     for n in names:
@@ -111,17 +111,12 @@ def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, f
             raise InputError(f"--system {system}: the system needs a built-in component named 'rim'")
     prepare_output_folder(out)
     rows, dyn = [], {}
-    for n in tqdm(names, desc="rims", unit="rim", disable=not progress):
-        d = rim.design(n)
-        sub = rim.build(d, n_theta=n_theta, h=mesh_size, patch=patch, h_patch=patch_mesh)
-        # modes up to 10 × fmax (at least 1 kHz); the static residual carries the rest, to O((f/f_c)²):
-        # 0.08 % at 100 Hz against modes to 3 kHz (docs/rim.md)
-        k = rim.flange_stiffness(sub, d, np.concatenate([[0.0], f]), patch=patch,
-                                 freq_limit=max(10.0 * float(f[-1]), 1000.0))
+    done = run_jobs(_rim, [(n, n_theta, mesh_size, patch, patch_mesh, f) for n in names], "rims", progress)
+    for n, (mass, k) in zip(names, done):  # the rims side by side, one process per core
         k0 = float(np.mean(k[0].real))
         dyn[n] = np.abs(k[1:]).mean(axis=1)
         label, m_tab, k_tab = TABLE_6_1[n]
-        rows.append([n, sub.model.mass(), k0 / 1e3, m_tab, k_tab, label, d.material])
+        rows.append([n, mass, k0 / 1e3, m_tab, k_tab, label, rim.design(n).material])
     for r, rk, rt in zip(rows, ranks([r[2] for r in rows]), ranks([r[4] for r in rows])):
         r += [rk, rt]
     write_csv(f"{out}/rims.csv", ["rim", "mass_kg", "static_stiffness_kn_per_m", "table_mass_kg",
@@ -157,6 +152,16 @@ def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, f
     return lines
 
 
+def _rim(name: str, n_theta: int, mesh_size: float, patch: float, patch_mesh, f) -> tuple[float, np.ndarray]:
+    """One rim's FE mass [kg] and flange stiffness (1 + len(f), n_points) [N/m] at 0 Hz and ``f``: modes up to
+    10 × f_max (at least 1 kHz), the static residual carrying the rest to O((f/f_c)²) — 0.08 % at 100 Hz
+    against modes to 3 kHz (docs/rim.md)."""
+    d = rim.design(name)
+    sub = rim.build(d, n_theta=n_theta, h=mesh_size, patch=patch, h_patch=patch_mesh)
+    k = rim.flange_stiffness(sub, d, np.concatenate([[0.0], f]), patch=patch, freq_limit=max(10.0 * float(f[-1]), 1000.0))
+    return sub.model.mass(), k
+
+
 def power_per_rim(out: str, system: str, names) -> list[str]:
     """The rim's influence on the power into the car: the system run once per rim (only the rim's D(ω)
     is recomputed; the rim frame's origin is the hub face, so the placements stay)."""
@@ -167,6 +172,7 @@ def power_per_rim(out: str, system: str, names) -> list[str]:
             raise InputError(f"{system}: the system needs a built-in component named 'rim'")
         base = dict(model.spec.components["rim"].parameters)
         f, P = model.f_hz, {}
+        prebuild([("rim", dict(base, rim=n), "rim") for n in names], progress=False)  # side by side
         for n in names:
             model.components["rim"] = make_builtin("rim", dict(base, rim=n), "rim")
             model.refresh(["rim"])
