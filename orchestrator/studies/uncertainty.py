@@ -47,7 +47,7 @@ from components.tpa import spl_db
 
 from ..io import all_or_nothing, atomic_path, check_point_budget, prepare_output_folder, save_figure, write_csv
 from ..model import build_system
-from ..plotting import pyplot
+from ..plotting import fixed_layout, pyplot
 from ..sweep import check_values, parameter_column, run_points, unique_keys
 from ..system import load_system
 from ..targets import bands as default_bands
@@ -290,6 +290,6 @@ def _figure(out, model, names, P, q, bands, levels, rho, loads) -> None:
         ax.set_ylim(-1, 1)
         ax.set_ylabel("Spearman ρ with the band power")
         ax.legend(fontsize=8)
-    fig.tight_layout()
+    fixed_layout(fig, right=0.5, bottom=1.0, hspace=0.35)  # room for the parameter names under the last row
     save_figure(fig, f"{out}/uncertainty.png")
     plt.close(fig)
