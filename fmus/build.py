@@ -17,6 +17,7 @@ Either way the FMU carries the component's matrices (``resources/component.res``
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import re
@@ -119,10 +120,13 @@ def _compile_now(kind: str, cmd_of, target: Path, suffix: str) -> Path:
     return target
 
 
-def compile_ahead(native: bool = False) -> threading.Thread:
-    """Compile the binaries FMUs of this kind need (once per machine: the first build on a fresh machine)
-    in a background thread while other work goes on — the parts' reductions; a build that needs one before
-    it is done waits for it. A compiler error is left to that build, which reports it."""
+@contextlib.contextmanager
+def compile_ahead(native: bool = False):
+    """``with compile_ahead(native):`` compiles the binaries FMUs of this kind need (once per machine: the first
+    build on a fresh machine) in a background thread while the block's other work goes on — the parts'
+    reductions; a build that needs one before it is done waits for it, and the block's end waits for the
+    compiler (a failed build leaves no compiler run or temporary folder behind). A compiler error is left to
+    the build, which reports it."""
 
     def run():
         try:
@@ -136,7 +140,10 @@ def compile_ahead(native: bool = False) -> threading.Thread:
 
     t = threading.Thread(target=run, name="uci-compile", daemon=True)
     t.start()
-    return t
+    try:
+        yield
+    finally:
+        t.join()
 
 
 def export_library() -> Path | None:

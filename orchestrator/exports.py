@@ -22,10 +22,6 @@ from .system import load_system
 def build_fmus(names=None, out: str = ".", quick: bool = False, progress: bool = True, native: bool = False) -> list[str]:
     """``uci build [NAME ...]``: FMUs of shipped parts (default: all of :func:`shipped_parts`); ``native``:
     the C kind."""
-    from tqdm import tqdm
-
-    from fmus.build import build_fmu, compile_ahead
-
     parts = shipped_parts(quick)
     selected = list(names or parts)
     unknown = [n for n in selected if n not in parts]
@@ -33,13 +29,22 @@ def build_fmus(names=None, out: str = ".", quick: bool = False, progress: bool =
         raise InputError(f"unknown component(s) {unknown}; the package ships {list(parts)} "
                          "(or use --system suspension)")
     prepare_output_folder(out)
-    compile_ahead(native)  # a fresh machine's FMU binaries, while the parts are reduced
-    prebuild([(*parts[n], n) for n in selected], progress)
+    return _build(out, [(*parts[n], n) for n in selected], native, progress, "build")
+
+
+def _build(out: str, parts, native: bool, progress: bool, desc: str) -> list[str]:
+    """An FMU per built-in part [(kind, parameters, name)] in ``out`` and its SHA256SUMS: the missing parts
+    reduced side by side while a fresh machine's FMU binaries compile, then the FMUs one by one."""
+    from tqdm import tqdm
+
+    from fmus.build import build_fmu, compile_ahead
+
     lines = []
-    for name in tqdm(selected, desc="build", unit="FMU", disable=not progress):
-        kind, params = parts[name]
-        comp, record = make_builtin_recorded(kind, params, name)
-        lines.append(f"wrote {build_fmu(comp, out, name, native=native, build=record)}")
+    with compile_ahead(native):
+        prebuild(parts, progress)
+        for kind, params, name in tqdm(parts, desc=desc, unit="FMU", disable=not progress):
+            comp, record = make_builtin_recorded(kind, params, name)
+            lines.append(f"wrote {build_fmu(comp, out, name, native=native, build=record)}")
     lines.append(f"wrote {write_manifest(out, keep_from=final_path(out))}")
     return lines
 
@@ -47,10 +52,6 @@ def build_fmus(names=None, out: str = ".", quick: bool = False, progress: bool =
 @all_or_nothing
 def build_system_fmus(system: str, names=None, out: str = ".", progress: bool = True, native: bool = False) -> list[str]:
     """``uci build --system S``: one FMU per built-in component instance of a system (bushing1.fmu, …)."""
-    from tqdm import tqdm
-
-    from fmus.build import build_fmu, compile_ahead
-
     spec = load_system(system)
     unknown = set(names or []) - set(spec.components)
     if unknown:
@@ -62,15 +63,8 @@ def build_system_fmus(system: str, names=None, out: str = ".", progress: bool = 
         raise InputError(f"system {spec.name!r}: no built-in component to build an FMU of ({others} are FMUs or "
                          "files already; uci export-ssp turns component files into FMUs)")
     prepare_output_folder(out)
-    compile_ahead(native)  # a fresh machine's FMU binaries, while the parts are reduced
-    prebuild([(spec.components[n].kind, spec.components[n].parameters, n) for n in selected], progress)
-    lines = []
-    for name in tqdm(selected, desc=f"build {spec.name}", unit="FMU", disable=not progress):
-        c = spec.components[name]
-        comp, record = make_builtin_recorded(c.kind, c.parameters, name)
-        lines.append(f"wrote {build_fmu(comp, out, name, native=native, build=record)}")
-    lines.append(f"wrote {write_manifest(out, keep_from=final_path(out))}")
-    return lines
+    return _build(out, [(spec.components[n].kind, spec.components[n].parameters, n) for n in selected], native,
+                  progress, f"build {spec.name}")
 
 
 def export_ssp_file(system: str, out: str, quick: bool = False, progress: bool = True, native: bool = False) -> list[str]:
