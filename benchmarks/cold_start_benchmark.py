@@ -2,7 +2,7 @@
 and side by side (:func:`orchestrator.registry.prebuild`, one process per core), then the whole ``uci main``
 into an empty cache; and the assembly of the arm's K and M (its first call in a process, as in a build:
 first touching memory is a large part of its cost here). Each case in its own process, interleaved, so that
-the ratios are measured in one run on this machine whose speed drifts. Target: cold ``uci main`` ≤ 30 s.
+the ratios are measured in one run on this machine whose speed drifts. Target: cold ``uci main`` ≤ 60 s (the floor-panel body with its cabin is the default).
 Results in benchmarks/results/cold_start.txt.
 
     python benchmarks/cold_start_benchmark.py
@@ -19,7 +19,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from report import report  # noqa: E402  (benchmarks/, the script's own folder)
 
-TARGET_S = 30.0
+TARGET_S = 60.0  # the cold-main target with the floor-panel body (and its cabin) as the default body
 ROOT = Path(__file__).resolve().parents[1]
 
 BUILD = """

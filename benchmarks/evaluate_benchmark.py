@@ -1,5 +1,5 @@
-"""One ``System.evaluate()`` of the shipped suspension (its lines × its loads): with the singularity rule
-applied from the solve's own factorisation, without any check, with the rule by an SVD per line (the plain
+"""One ``System.evaluate()`` of the suspension (``suspension_ladder`` by default: its lines × its loads):
+with the singularity rule applied from the solve's own factorisation, without any check, with the rule by an SVD per line (the plain
 way to apply it), and against the dual formulation on the same component data — LM-FBS with SVD
 pseudo-inverses, u = Y f − Y Bᵀ (B Y Bᵀ)⁺ B Y f, Y the block-diagonal receptance.
 
@@ -59,7 +59,7 @@ def lm_fbs(coupling, parts) -> np.ndarray:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--system", default="suspension")
+    p.add_argument("--system", default="suspension_ladder")
     p.add_argument("--repeat", type=int, default=20)
     a = p.parse_args()
     m = build_system(a.system, progress=False)

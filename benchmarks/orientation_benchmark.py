@@ -45,7 +45,7 @@ def condensed_vs_full() -> str:
     from orchestrator.studies import orientation
     from orchestrator.sweep import evaluate_points
 
-    model = build_system("suspension", progress=False)
+    model = build_system("suspension_ladder", progress=False)
     pts, _ = orientation.points(model)
     times, res = {}, {}
     for condense in (True, False, True, False, True, False):
@@ -64,7 +64,7 @@ def output_stages() -> list[str]:
     from orchestrator.studies import orientation
     from orchestrator.sweep import evaluate_points
 
-    model = build_system("suspension", progress=False)
+    model = build_system("suspension_ladder", progress=False)
     pts, labels = orientation.points(model)
     res, nominal = evaluate_points(model, pts), model.evaluate()
     timings = {}
@@ -85,7 +85,7 @@ def main() -> None:
                  f"  in-process components:                 {t_in:6.1f} s   ({out_in.splitlines()[1]})"]
         ref = (tmp / "in" / "orientation.csv").read_bytes()
         for kind, flag in (("pythonfmu", []), ("native", ["--native"])):
-            t_build, _ = timed(uci + ["build", "--system", "suspension", *flag, "--out", str(tmp / kind), "--no-progress"])
+            t_build, _ = timed(uci + ["build", "--system", "suspension_ladder", *flag, "--out", str(tmp / kind), "--no-progress"])
             t_fmu, out_fmu = timed(uci + ["orientation-study", "--fmus", str(tmp / kind), "--out", str(tmp / f"o_{kind}"),
                                           "--no-progress"])
             same = (tmp / f"o_{kind}" / "orientation.csv").read_bytes() == ref

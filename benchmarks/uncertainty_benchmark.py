@@ -1,4 +1,4 @@
-"""Monte Carlo on the shipped suspension: 10 000 samples × 500 lines × 2 loads, end to end (`uci uncertainty`,
+"""Monte Carlo on the suspension (its ladder-body variant, suspension_ladder): 10 000 samples × 500 lines × 2 loads, end to end (`uci uncertainty`,
 local processes, Latin hypercube), with the four bushing angles the orientation study turns sampled (±3°
 mounting tolerance) and the rubber of both bushings: G0 ±15 % (its static modulus) and the loss factor
 (``loss_scale``) ±20 %, the batch variation of the issue — eight parameters.
@@ -49,7 +49,7 @@ def _per_sample(n: int = 200) -> tuple[float, float, float]:
     specs = [parse_sample(s) for s in ANGLES + RUBBER]
     values = draw([d for _, _, d, _ in specs], n, "lhs", 1)
     pts = [dict(zip([(c, p) for c, p, _, _ in specs], row)) for row in values.tolist()]
-    model = build_system("suspension", progress=False)
+    model = build_system("suspension_ladder", progress=False)
     keep = ("power_total",)
     with threadpool_limits(1):
         evaluate_points(model, pts[:8], keep=keep)
@@ -74,7 +74,7 @@ def _per_sample(n: int = 200) -> tuple[float, float, float]:
 
 
 def _run(args, out, fmus=None) -> tuple[float, str]:
-    cmd = [sys.executable, "-m", "orchestrator.cli", "uncertainty", "suspension", *args, "--method", "lhs",
+    cmd = [sys.executable, "-m", "orchestrator.cli", "uncertainty", "suspension_ladder", *args, "--method", "lhs",
            "--chunk-size", "250", "--no-progress", "--out", out] + (["--fmus", fmus] if fmus else [])
     t = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True)
@@ -93,10 +93,10 @@ def main() -> None:
     n = ap.parse_args().samples
     n_fmu = max(n // 20, 10)
     with tempfile.TemporaryDirectory() as tmp:
-        subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", "suspension", "--out", f"{tmp}/warm",
+        subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", "suspension_ladder", "--out", f"{tmp}/warm",
                         "--no-progress"], capture_output=True, check=True)  # the parts into the cache
         for kind, flag in (("fmus", []), ("native", ["--native"])):
-            subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--system", "suspension", *flag,
+            subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--system", "suspension_ladder", *flag,
                             "--out", f"{tmp}/{kind}", "--no-progress"], capture_output=True, check=True)
         t_all, out_all = _run(_spec(n, ANGLES + RUBBER), f"{tmp}/all")
         t_all_native, _ = _run(_spec(n, ANGLES + RUBBER), f"{tmp}/all_native", f"{tmp}/native")
@@ -107,7 +107,7 @@ def main() -> None:
         t_ang_fmu, _ = _run(_spec(n, ANGLES), f"{tmp}/ang_fmu", f"{tmp}/fmus")
         same = Path(f"{tmp}/ang/uncertainty.csv").read_bytes() == Path(f"{tmp}/ang_fmu/uncertainty.csv").read_bytes()
     batched, single, floor = _per_sample()
-    lines = [f"Monte Carlo on the shipped suspension, 500 lines x 2 loads, Latin hypercube, 2 cores:",
+    lines = [f"Monte Carlo on suspension_ladder, 500 lines x 2 loads, Latin hypercube, 2 cores:",
              f"  {n} samples of eight parameters (four angles; G0 and eta of both bushings), end to end: "
              f"{t_all:7.1f} s  (target {TARGET_S:.0f} s: {t_all / TARGET_S:.2f} of it)",
              f"  per sample on one core: {batched:.1f} ms batched, {single:.1f} ms one at a time "

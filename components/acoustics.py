@@ -279,4 +279,5 @@ def with_cavity(red, C: np.ndarray, cavity: BoxCavity, points, name: str = "cabi
     sym = lambda X: 0.5 * (X + X.T)  # noqa: E731
     out = ReducedModel(red.name, red.method + "+cavity", red.interfaces, sym(S[b, b]), sym(Se[b, b]), sym(W[b, b]),
                        Se_bi, W_bi, w2, Se_ii, {}, valid_hz=red.valid_hz, outputs={name: O})
+    out._complex_modes()  # the full S^η_ΛΛ decomposed once, here (it travels in the component file and FMUs)
     return out

@@ -7,6 +7,8 @@ line. Nothing here imports the project, scipy or anything but numpy.
 
 * :func:`reduced_line` — the block form of thesis Eq 4.10 condensed to the interface (Eq 5.1):
   D = A_ΣΣ − A_ΣΛ A_ΛΛ⁻¹ A_ΛΣ, T = −(G_Σ − A_ΣΛ A_ΛΛ⁻¹ G_Λ), A(ω) = S + iS_η − ω²W;
+* :func:`complex_modes`, :func:`modal_line` — the same line for a full S^η_ΛΛ through the complex modes of
+  the inner block, computed once: O(n_Σ² m) per line instead of an (m, m) solve;
 * :func:`table_lines` — D, T interpolated linearly between table lines;
 * :func:`shear_modulus` — the rubber models' G*(f) (constant loss, fractional Zener, DMA table);
 * :func:`bushing_line` — the reduced rubber bushing: per harmonic D_h = G·[Ã_qq − Ã_qu Ã_uu⁻¹ Ã_uq],
@@ -29,6 +31,9 @@ RUBBER_PARAMETERS = {"constant_loss": ("G", "eta", "bulk", "rho"),
 
 # -- reduced models (Craig–Bampton / CB-UCI / partner matrices) --------------------------------------------
 
+COMPLEX_MODES_MIN = 200  # a full S^η_ΛΛ with this many inner modes is diagonalised once (complex modes)
+
+
 def reduced_line(f_hz, S_bb, Se_bb, W_bb, Se_bi, W_bi, omega2, Se_ii, g):
     """D (n, n) and T (n,) at one frequency [Hz] for the generalised load vector ``g`` (n + m,)."""
     w2 = (2 * np.pi * f_hz) ** 2
@@ -42,6 +47,30 @@ def reduced_line(f_hz, S_bb, Se_bb, W_bb, Se_bi, W_bi, omega2, Se_ii, g):
     else:  # A_ΛΛ symmetric
         Y = np.linalg.solve(np.diag(omega2 - w2) + 1j * Se_ii, A_bi.T).T
     return A_bb - Y @ A_bi.T, -(g[:nb] - Y @ g[nb:])
+
+
+def complex_modes(omega2, Se_ii, tol: float = 1e-7):
+    """μ, V with diag(ω_n²) + iS^η_ΛΛ = V diag(μ) Vᵀ and VᵀV = I, for a full real symmetric S^η_ΛΛ
+    (the complex modes of the inner block; W_ΛΛ = I). None where the decomposition does not reproduce the
+    block to ``tol`` (modes too close to separate accurately): the caller then solves each line directly."""
+    A = np.diag(omega2) + 1j * Se_ii
+    mu, V = np.linalg.eig(A)
+    V = V / np.sqrt(np.einsum("ij,ij->j", V, V))  # complex-symmetric normalisation VᵀV = I
+    scale = np.abs(A).max()
+    ok = (np.all(np.isfinite(V)) and np.abs(V.T @ V - np.eye(len(mu))).max() < tol
+          and np.abs((V * mu) @ V.T - A).max() < tol * scale)
+    return (mu, V) if ok else None
+
+
+def modal_line(f_hz, S_bb, Se_bb, W_bb, mu, SeV, WV, g_b, g_m):
+    """:func:`reduced_line` through the complex modes (:func:`complex_modes`) of the inner block: with
+    A_ΛΛ = V diag(μ − ω²) Vᵀ, A_ΣΛ A_ΛΛ⁻¹ = (A_ΣΛ V) diag(1/(μ − ω²)) Vᵀ, so a line needs only
+    S^η_ΣΛ V, W_ΣΛ V (n, m), μ (m,) and the modal load Vᵀ G_Λ (``g_m``)."""
+    w2 = (2 * np.pi * f_hz) ** 2
+    AV = 1j * SeV - w2 * WV
+    Y = AV / (mu - w2)
+    A_bb = S_bb + 1j * Se_bb - w2 * W_bb
+    return A_bb - Y @ AV.T, -(g_b - Y @ g_m)
 
 
 # -- tables ------------------------------------------------------------------------------------------------

@@ -72,6 +72,12 @@ def records(component) -> tuple[dict, list]:
         rec["loads"] = L.real.copy()
         if np.any(L.imag):  # complex load vectors (a load with phase): the imaginary parts beside them
             rec["loads_im"] = L.imag.copy()
+        modal = c.modal_form()
+        if modal is not None:  # a full S^η_ΛΛ: its complex modes at loss_scale 1, so no host decomposes it
+            mu, SeV, WV, gm = modal
+            Gm = np.array([gm[k] for k in loads], complex).reshape(len(loads), c.n_modes)
+            for key, a in (("cm_mu", mu), ("cm_SeV", SeV), ("cm_WV", WV), ("cm_loads", Gm)):
+                rec[key + "_re"], rec[key + "_im"] = a.real.copy(), a.imag.copy()
     elif isinstance(c, ReducedBushing):
         rec["kind"] = "bushing"
         m = c.material

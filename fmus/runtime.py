@@ -125,7 +125,9 @@ class Kind:
 
 
 class Reduced(Kind):
-    """A reduced model (Craig–Bampton, CB-UCI, partner matrices): :func:`components.evaluation.reduced_line`;
+    """A reduced model (Craig–Bampton, CB-UCI, partner matrices): :func:`components.evaluation.reduced_line`,
+    or :func:`~components.evaluation.modal_line` for a large full S^η_ΛΛ (its complex modes at loss_scale 1
+    travel in the resource; at another loss_scale they are computed once per value, as in process);
     ``loss_scale`` multiplies the structural damping blocks."""
 
     def __init__(self, res: dict):
@@ -134,6 +136,13 @@ class Reduced(Kind):
         self.arrays = dict(self.base)
         L = res["loads"] + 1j * res["loads_im"] if "loads_im" in res else res["loads"]
         self.loads = {k: L[i] for i, k in enumerate(self.load_names)}
+        m = len(self.base["omega2"])
+        self.modal = self.base["Se_ii"].ndim == 2 and m >= evaluation.COMPLEX_MODES_MIN
+        self.modes = {}  # {loss_scale: (μ, S^η_ΣΛ V, W_ΣΛ V, {load: Vᵀ G_Λ}) or None}
+        if self.modal and "cm_mu_re" in res:
+            c = {k: res[k + "_re"] + 1j * res[k + "_im"] for k in ("cm_mu", "cm_SeV", "cm_WV", "cm_loads")}
+            Gm = c["cm_loads"].reshape(len(self.load_names), m)
+            self.modes[1.0] = (c["cm_mu"], c["cm_SeV"], c["cm_WV"], {k: Gm[i] for i, k in enumerate(self.load_names)})
         self.applied()
 
     def problem(self, trial):
@@ -145,9 +154,23 @@ class Reduced(Kind):
         for k in ("Se_bb", "Se_bi", "Se_ii"):
             self.arrays[k] = value * self.base[k] if value != 1.0 else self.base[k]
 
+    def _modes(self):
+        value = self.tunables["loss_scale"]
+        if value not in self.modes:
+            a, nb = self.arrays, self.n
+            found = evaluation.complex_modes(a["omega2"], a["Se_ii"])
+            self.modes[value] = None if found is None else (
+                found[0], a["Se_bi"] @ found[1], a["W_bi"] @ found[1], {k: found[1].T @ g[nb:] for k, g in self.loads.items()})
+        return self.modes[value]
+
     def kind_line(self, f):
         a = self.arrays
         g = self.loads[self.load] if self.load is not None else np.zeros(self.n + len(a["omega2"]))
+        modes = self._modes() if self.modal else None
+        if modes is not None:
+            mu, SeV, WV, gm = modes
+            g_m = gm[self.load] if self.load is not None else np.zeros(len(mu), complex)
+            return evaluation.modal_line(f, a["S_bb"], a["Se_bb"], a["W_bb"], mu, SeV, WV, g[:self.n], g_m)
         return evaluation.reduced_line(f, a["S_bb"], a["Se_bb"], a["W_bb"], a["Se_bi"], a["W_bi"], a["omega2"],
                                        a["Se_ii"], g)
 

@@ -104,7 +104,30 @@ def cached(kind: str, module, params: dict, build):
     comp = build()
     try:
         os.makedirs(d, exist_ok=True)
-        save_component(comp, path)
+        return publish(comp, path)
     except OSError:
-        pass
+        return comp
+
+
+def publish(comp, path: str):
+    """Write ``comp`` to the cache entry ``path`` unless another process got there first, and return the
+    entry's content: the first writer of a key wins and every process then uses its copy. (Two processes that
+    reduce the same part at once can differ in the last digits — a worker's BLAS runs on one thread — and a
+    run must not mix one process's copy with the other's.)"""
+    tmp = f"{path}.{os.getpid()}.new"
+    save_component(comp, tmp)
+    try:
+        os.link(tmp, path)  # atomic, and fails where the entry exists
+    except FileExistsError:
+        try:
+            return load_component(path)
+        except InputError:  # a damaged entry: replace it by ours
+            os.replace(tmp, path)
+            return comp
+    except OSError:  # a file system without hard links: last writer wins
+        os.replace(tmp, path)
+        return comp
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
     return comp

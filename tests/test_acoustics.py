@@ -280,6 +280,19 @@ def test_a_system_on_the_cabin_body_writes_its_targets(tmp_path):
     assert "driver_ear.x.spl_dba" in header and (out / "tpa_driver_ear.png").is_file()
 
 
+def test_the_shipped_suspension_reports_the_spl_at_its_ears():
+    """The default system's body carries its cabin (``uci run suspension`` and ``uci main`` write spl.csv); its
+    ladder-body variant has none, and says so."""
+    from orchestrator.system import ModelNTF, load_system
+
+    spec = load_system("suspension")
+    car = spec.components[spec.receiver]
+    assert car.kind == "car_body" and car.parameters == {"design": "floor_panel"}
+    assert isinstance(car.ntf, ModelNTF) and car.ntf.available == ["driver_ear", "rear_ear"]
+    ladder = load_system("suspension_ladder")
+    assert ladder.components["car"].ntf is None and ladder.components["car"].parameters == {}
+
+
 def test_regression_an_ssp_archives_model_ntfs_do_not_go_stale(tmp_path, capsys):
     """An SSP archive of a receiver with ``ntf = "model"`` carries its NTFs as a table tabulated at export:
     tuning the receiver through the archive is refused as on the --fmus route (regression: the sweep kept the

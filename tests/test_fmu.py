@@ -741,3 +741,76 @@ def test_fmusim_runs_both_kinds(block, fmus, fmusim, tmp_path):
         scale = np.abs(D).max()
         assert np.abs(rows[:, 2] - D[:, 0, 0].real).max() <= 1e-12 * scale, kind
         assert np.abs(rows[:, 3] - D[:, 2, 8].imag).max() <= 1e-12 * scale, kind
+
+
+MODAL_SCRIPT = """
+import json, sys
+import numpy as np
+from fmus.loader import FMUComponent
+f = np.array(json.loads(sys.argv[2]))
+c = FMUComponent(sys.argv[1])
+out = {}
+for s in (1.0, 1.7):
+    c.set_parameters({"loss_scale": s})
+    for load in (None, "push"):
+        D, T = c.dynamic_stiffness(f, load)
+        out[f"{s}/{load}"] = dict(D_re=D.real.tolist(), D_im=D.imag.tolist(), T_re=T.real.tolist(), T_im=T.imag.tolist())
+c.close()
+print("RESULT " + json.dumps(out), flush=True)
+"""
+
+
+def test_a_full_inner_damping_block_runs_through_its_complex_modes_in_both_fmu_kinds(tmp_path):
+    """A partner's chain of 241 masses whose two halves have different loss factors: S^η_ΛΛ is full and
+    large enough to go through its complex modes (computed once; at loss_scale 1 the FMU carries them).
+    Both FMU kinds equal the in-process lines, with an internal complex load, at loss_scale 1 and 1.7."""
+    from components.evaluation import COMPLEX_MODES_MIN
+
+    n = 247  # 6 interface DOFs + a chain of 241 internal DOFs
+    rng = np.random.default_rng(7)
+    k = 1e6 * (1 + 0.3 * rng.random(n))
+    K = np.diag(k + np.roll(k, 1)) - np.diag(k[:-1], 1) - np.diag(k[:-1], -1)
+    K[:6, :6] += 1e7 * np.eye(6)  # the interface held by springs: no rigid body in K
+    eta = np.where(np.arange(n) < n // 2, 0.02, 0.15)  # two loss factors: a non-proportional K_η
+    K_eta = np.sqrt(eta)[:, None] * K * np.sqrt(eta)[None, :]
+    M = np.diag(0.01 * (1 + rng.random(n)))
+    load = np.zeros(n, complex)
+    load[200] = 3.0 - 2.0j
+    comp = from_matrices("chain", K, M, [{"name": "a", "ref_point": [0, 0, 0]}], K_eta=K_eta, loads={"push": load})
+    assert comp.Se_ii.ndim == 2 and comp.n_modes >= COMPLEX_MODES_MIN and comp.modal_form() is not None
+    f = np.linspace(5.0, 900.0, 23)
+    ref = {}
+    for s in (1.0, 1.7):
+        comp.set_parameters({"loss_scale": s})
+        for ld in (None, "push"):
+            ref[f"{s}/{ld}"] = comp.dynamic_stiffness(f, ld)
+    # the complex modes equal the direct solve of the inner block (the kernel the lines came from)
+    from components import evaluation
+
+    comp.set_parameters({"loss_scale": 1.0})
+    a = {k_: getattr(comp, k_) for k_ in ("S_bb", "Se_bb", "W_bb", "Se_bi", "W_bi", "omega2", "Se_ii")}
+    g = comp.loads["push"]
+    for j in (0, 11, 22):
+        D, T = evaluation.reduced_line(f[j], *a.values(), g)
+        assert np.abs(ref["1.0/push"][0][j] - D).max() < 1e-9 * np.abs(D).max()
+        assert np.abs(ref["1.0/push"][1][j] - T).max() < 1e-9 * np.abs(T).max()
+    # the component file keeps the modes (checked on reading: damaged ones are refused, naming the file)
+    save_component(comp, tmp_path / "chain.npz")
+    again = load_component(tmp_path / "chain.npz")
+    assert again._cmodes is not None and np.array_equal(again._cmodes[1][1], comp._complex_modes()[1])
+    assert np.array_equal(again.dynamic_stiffness(f, "push")[0], ref["1.0/push"][0])
+    with np.load(tmp_path / "chain.npz") as z:
+        arrays = dict(z)
+    arrays["cm_V"][3, 5] += 1e-3
+    np.savez(tmp_path / "bad.npz", **arrays)
+    with pytest.raises(InputError, match=r"bad\.npz: the complex modes"):
+        load_component(tmp_path / "bad.npz")
+    for kind_ in KINDS:
+        res = run_script(MODAL_SCRIPT, build_fmu(comp, tmp_path / kind_, "chain", native=kind_ == "native"),
+                         json.dumps(f.tolist()))
+        for key, (D0, T0) in ref.items():
+            # pythonfmu runs the same kernels bit for bit; C follows them to round-off — on its complex-modes
+            # path at loss_scale 1, by a direct solve of the inner block at another (it has no eigensolver)
+            tol = 0.0 if kind_ == "python" else (1e-12 if key.startswith("1.0") else 1e-9)
+            assert np.abs(_complex(res[key], "D") - D0).max() <= tol * np.abs(D0).max(), (kind_, key)
+            assert np.abs(_complex(res[key], "T") - T0).max() <= tol * max(np.abs(T0).max(), 1e-300), (kind_, key)

@@ -154,6 +154,28 @@ def test_missing_parts_are_reduced_side_by_side_into_the_cache(tmp_path, monkeyp
     assert time.perf_counter() - t < 0.5
 
 
+def test_the_first_process_to_cache_a_part_wins_and_every_process_uses_its_copy(tmp_path):
+    """Two processes that reduce the same part at once (a worker's one BLAS thread against two in process can
+    change the last digits): the second finds the entry written and returns the first's copy, so a run never
+    mixes them; a damaged entry is replaced."""
+    import os
+
+    from components.formats import load_component
+    from components.reduction import from_matrices
+    from orchestrator.cache import publish
+
+    K = np.diag([2e6, 3e6, 4e6, 5e6, 6e6, 7e6, 1e6, 1e6]) - 1e5 * (np.eye(8, k=1) + np.eye(8, k=-1))
+    M = np.diag(np.linspace(1.0, 2.0, 8))
+    one, other = (from_matrices("p", K * s, M, [{"name": "a", "ref_point": [0, 0, 0]}], eta=0.01) for s in (1.0, 1.0 + 1e-15))
+    path = str(tmp_path / "part.npz")
+    first = publish(one, path)
+    second = publish(other, path)
+    assert first is one and np.array_equal(second.S_bb, one.S_bb) and not np.array_equal(other.S_bb, one.S_bb)
+    assert os.listdir(tmp_path) == ["part.npz"]  # no temporary file left
+    (tmp_path / "part.npz").write_bytes(b"damaged")
+    assert publish(other, path) is other and np.array_equal(load_component(path).S_bb, other.S_bb)
+
+
 def test_jobs_on_processes_keep_their_order_and_their_errors():
     """run_jobs: the results in job order whichever finishes first; a failing job's error is raised as it
     was (errors="raise") or kept in its place (errors="keep")."""

@@ -12,8 +12,9 @@ from components.contract import DOF_NAMES
 from orchestrator.cli import main
 
 FREQ = (20.0, 300.0, 2.0)  # the test system's lines: 141 of them (the shipped file runs 500)
-#: the shipped suspension's arm and bushings, coarser (as tests/suspension_rig.py): what is tested there is the
-#: route, not the mesh; the car body, the part swapped here, stays the shipped one (the DMIG bound is its own)
+#: the shipped suspension on its ladder body (suspension_ladder: the OEM's body without a cabin), its arm and
+#: bushings coarser (as tests/suspension_rig.py): what is tested there is the route, not the mesh; the car body,
+#: the part swapped here, stays the shipped ladder body (the DMIG bound is its own)
 COARSE = {'model = "link_arm"\n': 'model = "link_arm"\nparameters = { mesh_size = 0.02 }\n',
           "length = 0.060 }": "length = 0.060, n_radial = 3 }"}
 
@@ -28,7 +29,7 @@ def oem(tmp_path_factory):
     from orchestrator.registry import make_builtin
 
     d = tmp_path_factory.mktemp("oem")
-    text = (resources.files("orchestrator.systems") / "suspension.toml").read_text()
+    text = (resources.files("orchestrator.systems") / "suspension_ladder.toml").read_text()
     text = text.replace("start = 1.0\nstop = 500.0\nstep = 1.0", "start = {}\nstop = {}\nstep = {}".format(*FREQ))
     assert "start = 20.0" in text
     for part, coarse in COARSE.items():  # the coarse parts the suspension tests build too (one cache entry each)
@@ -177,7 +178,7 @@ def test_a_supplier_model_in_every_form_wraps_checks_and_equals_the_oems_part(oe
             capsys.readouterr().err
         rec = provenance_record(out)
         assert rec["input"]["sha256"] == hashlib.sha256(path.read_bytes()).hexdigest(), label
-        assert rec["agreement"]["id"].startswith("suspension/car/")
+        assert rec["agreement"]["id"].startswith("suspension_ladder/car/")
         report = out.parent / "check"
         code = main(["check", str(out), "--agreement", str(oem["agreement"]), "--out", str(report)])
         text = capsys.readouterr()
@@ -250,7 +251,7 @@ def test_a_part_wrapped_against_another_agreement_is_refused(oem, tmp_path, caps
     assert main(["agreement", str(newer), "car", "--out", str(tmp_path / "car2.toml")]) == 0
     capsys.readouterr()
     assert main(["check", str(out), "--agreement", str(tmp_path / "car2.toml"), "--out", str(tmp_path / "r")]) == 1
-    assert "provenance: wrapped against agreement 'suspension/car/" in capsys.readouterr().err
+    assert "provenance: wrapped against agreement 'suspension_ladder/car/" in capsys.readouterr().err
 
 
 BAD_WRAPS = {

@@ -5,6 +5,8 @@ apart by ``meta["format"]``:
 
 * ``uci-component/1`` — a :class:`~components.reduction.ReducedModel` by blocks (Eq 4.10):
   ``S_bb``, ``Se_bb``, ``W_bb``, ``Se_bi``, ``W_bi``, ``omega2``, ``Se_ii`` and ``G__<load>`` per load case;
+  optionally ``cm_mu``, ``cm_V``: the complex modes of a full S^η_ΛΛ (diag(ω²) + iS^η_ΛΛ = V diag(μ) Vᵀ),
+  so that a reader need not decompose it again (checked on reading);
 * ``uci-bushing/1`` — a :class:`~components.parts.bushing.Bushing`: its split harmonic matrices and
   rubber model (:meth:`~components.parts.bushing.Bushing.to_arrays`);
 * ``uci-bushing-rb/1`` — a :class:`~components.parts.bushing_reduced.ReducedBushing`: its reduced harmonic
@@ -46,6 +48,9 @@ def save_component(component, path) -> None:
         arrays = {k: getattr(component, k) for k in ARRAYS}
         arrays.update({f"G__{k}": g for k, g in component.loads.items()})
         arrays.update({f"O__{k}": o for k, o in component.outputs.items()})
+        modes = component._complex_modes()  # a full S^η_ΛΛ: its complex modes for the damping the file holds
+        if modes is not None:
+            arrays["cm_mu"], arrays["cm_V"] = modes[0], modes[1]
         compress = False
     else:
         raise InputError(f"component {component.name!r} ({type(component).__name__}) has no component-file form; "
@@ -98,10 +103,37 @@ def load_component(path):
     loads = {k[3:]: v for k, v in arrays.items() if k.startswith("G__")}
     outputs = {k[3:]: v for k, v in arrays.items() if k.startswith("O__")}
     try:
-        return ReducedModel(name, method, interfaces, *(arrays[k].astype(float) for k in ARRAYS), loads,
+        comp = ReducedModel(name, method, interfaces, *(arrays[k].astype(float) for k in ARRAYS), loads,
                             valid_hz=meta.get("valid_hz"), outputs=outputs)
     except InputError as exc:
         raise InputError(f"{path}: meta: {exc}") from None
+    if "cm_mu" in arrays or "cm_V" in arrays:
+        comp.known_complex_modes(*_complex_modes(path, arrays, comp))
+    return comp
+
+
+PROBES = 8  # random vectors that check stored complex modes (a fixed seed: the same verdict every time)
+
+
+def _complex_modes(path, arrays, comp):
+    """The stored complex modes (μ, V), checked against the blocks: VᵀV = I and V diag(μ) Vᵀ =
+    diag(ω²) + iS^η_ΛΛ on :data:`PROBES` fixed random vectors (O(m²) each, where the full products cost
+    O(m³)), to the tolerance :func:`components.evaluation.complex_modes` accepts."""
+    m = comp.n_modes
+    mu, V = arrays.get("cm_mu"), arrays.get("cm_V")
+    if mu is None or V is None or comp.diagonal or mu.shape != (m,) or V.shape != (m, m):
+        raise InputError(f"{path}: complex modes 'cm_mu' {None if mu is None else mu.shape} and 'cm_V' "
+                         f"{None if V is None else V.shape} need a full Se_ii and shapes ({m},), ({m}, {m})")
+    mu, V = mu.astype(complex), V.astype(complex)
+    x = np.random.default_rng(0).standard_normal((m, PROBES))
+    Ax = comp.omega2[:, None] * x + 1j * (comp.Se_ii @ x)
+    scale = np.abs(comp.omega2).max() + np.abs(comp.Se_ii).max()
+    err_i = np.abs(V.T @ (V @ x) - x).max() / np.abs(x).max()
+    err_a = np.abs(V @ (mu[:, None] * (V.T @ x)) - Ax).max() / (scale * np.abs(x).max())
+    if not (err_i < 1e-7 and err_a < 1e-7):
+        raise InputError(f"{path}: the complex modes 'cm_mu', 'cm_V' do not decompose the inner block "
+                         f"(errors {err_i:.1e}, {err_a:.1e}); remove them to have them computed")
+    return mu, V
 
 
 def _check_blocks(path, arrays, nb: int) -> None:

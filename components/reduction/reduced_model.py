@@ -21,7 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg as sla
 
 from .. import evaluation
 from ..contract import Interface, check_load_case
@@ -31,7 +30,7 @@ from ..values import number
 UNLIMITED_HZ = 1e5  # the validity declared for an exact condensation (no inner modes dropped)
 MEMO_BYTES = 512 * 2**20  # per component: memoised D(ω) of recent frequency grids …
 MEMO_GRIDS = 8  # … at most this many (an FMU asks one line at a time)
-COMPLEX_MODES_MIN = 200  # a full S^η_ΛΛ with this many inner modes is diagonalised once (complex modes)
+COMPLEX_MODES_MIN = evaluation.COMPLEX_MODES_MIN  # a full S^η_ΛΛ this large is diagonalised once
 ARRAYS = ("S_bb", "Se_bb", "W_bb", "Se_bi", "W_bi", "omega2", "Se_ii")  # the file form's blocks
 
 
@@ -116,8 +115,10 @@ class ReducedModel:
         nb = self.n_dofs
         D = np.empty((len(f_hz), nb, nb), complex)
         T = np.empty((len(f_hz), nb), complex)
+        modes = self._complex_modes()
+        g_m = None if modes is None else modes[1].T @ g[nb:]  # the modal load, once for the grid
         for k, f in enumerate(f_hz):
-            D[k], T[k] = self.condense(f, g)
+            D[k], T[k] = self.condense(f, g, g_m)
         if D.nbytes <= MEMO_BYTES:
             while memo and (len(memo) >= MEMO_GRIDS or sum(d.nbytes for d, _ in memo.values()) + D.nbytes > MEMO_BYTES):
                 memo.pop(next(iter(memo)))  # oldest first
@@ -173,42 +174,60 @@ class ReducedModel:
             A_ii = np.diag(self.omega2 - w2) + 1j * self.Se_ii
         return A_bb, A_bi, A_ii
 
-    def condense(self, f_hz: float, g: np.ndarray):
+    def condense(self, f_hz: float, g: np.ndarray, g_m: np.ndarray | None = None):
         """One frequency line of Eq 5.1: D = A_ΣΣ − A_ΣΛ A_ΛΛ⁻¹ A_ΛΣ, T = −(G_Σ − A_ΣΛ A_ΛΛ⁻¹ G_Λ),
-        for the generalised load vector ``g`` (:func:`components.evaluation.reduced_line`, the kernel the
-        FMUs run too). Not memoised."""
+        for the generalised load vector ``g`` (:func:`components.evaluation.reduced_line`, or
+        :func:`~components.evaluation.modal_line` for a large full S^η_ΛΛ: the kernels the FMUs run too).
+        Not memoised; ``g_m``: Vᵀ G_Λ where the caller has it."""
         modes = self._complex_modes()
         if modes is None:
             return evaluation.reduced_line(f_hz, self.S_bb, self.Se_bb, self.W_bb, self.Se_bi, self.W_bi,
                                            self.omega2, self.Se_ii, g)
-        mu, V, SeV, WV = modes  # A_ΛΛ = V diag(μ − ω²) Vᵀ: A_ΣΛ A_ΛΛ⁻¹ = (A_ΣΛ V) diag(1/(μ − ω²)) Vᵀ
-        w2 = (2 * np.pi * f_hz) ** 2
+        mu, V, SeV, WV = modes
         nb = self.n_dofs
-        AV = 1j * SeV - w2 * WV
-        Y = AV / (mu - w2)
-        A_bb = self.S_bb + 1j * self.Se_bb - w2 * self.W_bb
-        return A_bb - Y @ AV.T, -(g[:nb] - Y @ (V.T @ g[nb:]))
+        g_m = V.T @ g[nb:] if g_m is None else g_m
+        return evaluation.modal_line(f_hz, self.S_bb, self.Se_bb, self.W_bb, mu, SeV, WV, g[:nb], g_m)
 
     def _complex_modes(self):
         """For a large full S^η_ΛΛ: μ, V with diag(ω_n²) + iS^η_ΛΛ = V diag(μ) Vᵀ, VᵀV = I (complex modes,
-        computed once), and S^η_ΣΛ V, W_ΣΛ V — each line then costs O(n_Σ² m) instead of an (m, m) solve.
-        None where S^η_ΛΛ is diagonal, small, or its modes are too close to separate accurately."""
+        :func:`components.evaluation.complex_modes`, computed once per loss_scale and kept with the
+        component, in its cache entry too), and S^η_ΣΛ V, W_ΣΛ V — each line then costs O(n_Σ² m) instead
+        of an (m, m) solve. None where S^η_ΛΛ is diagonal, small, or its modes are too close to separate
+        accurately."""
         if self.diagonal or self.n_modes < COMPLEX_MODES_MIN:
             return None
         key = self.loss_scale  # the damping blocks change only through set_parameters, which drops the modes
         hit = self._cmodes
         if hit is not None and hit[0] == key:
             return hit[1]
-
-        A = np.diag(self.omega2) + 1j * self.Se_ii
-        mu, V = sla.eig(A)
-        V = V / np.sqrt(np.einsum("ij,ij->j", V, V))  # complex-symmetric normalisation VᵀV = I
-        scale = np.abs(A).max()
-        ok = (np.all(np.isfinite(V)) and np.abs(V.T @ V - np.eye(len(mu))).max() < 1e-7
-              and np.abs((V * mu) @ V.T - A).max() < 1e-7 * scale)
-        modes = (mu, V, self.Se_bi @ V, self.W_bi @ V) if ok else None
+        found = evaluation.complex_modes(self.omega2, self.Se_ii)
+        modes = None if found is None else (*found, self.Se_bi @ found[1], self.W_bi @ found[1])
         self._cmodes = (key, modes)
         return modes
+
+    def known_complex_modes(self, mu: np.ndarray, V: np.ndarray) -> None:
+        """Take complex modes computed before (a component file's, checked there) for the current damping."""
+        self._cmodes = (self.loss_scale, (mu, V, self.Se_bi @ V, self.W_bi @ V))
+
+    def modal_form(self):
+        """(μ, S^η_ΣΛ V, W_ΣΛ V, {load: Vᵀ G_Λ}) of the complex modes at loss_scale 1 — what an FMU carries
+        beside the blocks so that it need not decompose the inner block itself — or None where the lines
+        are solved directly (:meth:`_complex_modes`)."""
+        if self.diagonal or self.n_modes < COMPLEX_MODES_MIN:
+            return None
+        scale = self.loss_scale
+        if scale != 1.0:
+            self.set_parameters({"loss_scale": 1.0})
+        try:
+            modes = self._complex_modes()
+            if modes is None:
+                return None
+            mu, V, SeV, WV = modes
+            nb = self.n_dofs
+            return mu, SeV, WV, {k: V.T @ g[nb:] for k, g in self.loads.items()}
+        finally:
+            if scale != 1.0:
+                self.set_parameters({"loss_scale": scale})
 
     def recover(self, f_hz: float, q_b: np.ndarray, load: str | None = None) -> np.ndarray:
         """Full generalised coordinates q for boundary motion q_b at one frequency (Eq 4.9)."""

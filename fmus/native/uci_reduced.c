@@ -2,7 +2,10 @@
  * A(w) = S + i S_eta - w^2 W, condensed to the interface (Eq 5.1):
  *   D = A_bb - A_bi A_ii^-1 A_ib,   T = -(g_b - A_bi A_ii^-1 g_i),
  * with A_ii diagonal for a uniform loss factor (components/evaluation.py reduced_line; fmus/runtime.py
- * Reduced). loss_scale multiplies the structural damping blocks S_eta. */
+ * Reduced). loss_scale multiplies the structural damping blocks S_eta. A full S_eta_ii may come with its
+ * complex modes at loss_scale 1 (records cm_*: mu, S_eta_bi V, W_bi V, V^T g_i; evaluation.py modal_line):
+ * at loss_scale 1 a line then costs O(n^2 m); at another loss_scale the inner block is solved directly,
+ * O(m^3) per line (this code has no eigensolver). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,6 +18,8 @@ typedef struct {
     double *Se_bb, *Se_bi, *Se_ii; /* the damping blocks times loss_scale */
     int i_scale;
     cplx *work;
+    /* complex modes at loss_scale 1 (NULL: none): mu (m), S_eta_bi V, W_bi V (n x m), V^T g_i (loads x m) */
+    const double *mu_re, *mu_im, *SeV_re, *SeV_im, *WV_re, *WV_im, *gm_re, *gm_im;
 } Reduced;
 
 static void applied(UciComponent *c) {
@@ -47,6 +52,15 @@ static int init(UciComponent *c, const UciResource *res, char *msg) {
     if (c->n_loads && !(r->loads = uci_f64(res, "loads", (uint64_t)c->n_loads * (uint64_t)(n + m), msg))) return 1;
     if (c->n_loads && uci_find(res, "loads_im") && /* complex load vectors (an operational load with phase) */
         !(r->loads_im = uci_f64(res, "loads_im", (uint64_t)c->n_loads * (uint64_t)(n + m), msg))) return 1;
+    if (uci_find(res, "cm_mu_re")) {
+        uint64_t nm = (uint64_t)n * m, lm = (uint64_t)c->n_loads * m;
+        if (!(r->mu_re = uci_f64(res, "cm_mu_re", m, msg)) || !(r->mu_im = uci_f64(res, "cm_mu_im", m, msg)) ||
+            !(r->SeV_re = uci_f64(res, "cm_SeV_re", nm, msg)) || !(r->SeV_im = uci_f64(res, "cm_SeV_im", nm, msg)) ||
+            !(r->WV_re = uci_f64(res, "cm_WV_re", nm, msg)) || !(r->WV_im = uci_f64(res, "cm_WV_im", nm, msg)))
+            return 1;
+        if (c->n_loads && (!(r->gm_re = uci_f64(res, "cm_loads_re", lm, msg)) || !(r->gm_im = uci_f64(res, "cm_loads_im", lm, msg))))
+            return 1;
+    }
     size_t work = 2 * (size_t)n * m + m + (r->se_full ? (size_t)m * m + (size_t)m * n : 0) + 16;
     r->Se_bb = (double *)malloc(sizeof(double) * ((size_t)n * n + 1));
     r->Se_bi = (double *)malloc(sizeof(double) * ((size_t)n * m + 1));
@@ -72,8 +86,19 @@ static int line(UciComponent *c, double f, cplx *D, cplx *T, char *msg) {
     cplx *A = r->work, *Y = A + (size_t)n * m; /* A_bi (n x m), Y = A_bi A_ii^-1 (n x m) */
     const double *g = c->load >= 0 ? r->loads + (size_t)c->load * (n + m) : NULL;
     const double *gi = c->load >= 0 && r->loads_im ? r->loads_im + (size_t)c->load * (n + m) : NULL;
-    for (int i = 0; i < n * m; i++) A[i] = C(-w2 * r->W_bi[i], r->Se_bi[i]);
-    if (m && !r->se_full) { /* A_ii diagonal: one reciprocal per mode */
+    const double *gm_re = NULL, *gm_im = NULL; /* the modal load V^T g_i on the complex-modes path */
+    int modal = m && r->mu_re && c->tun_values[r->i_scale] == 1.0;
+    if (modal) { /* complex modes: A = A_bi V, Y = A / (mu - w2) */
+        for (int i = 0; i < n * m; i++) A[i] = C(-r->SeV_im[i] - w2 * r->WV_re[i], r->SeV_re[i] - w2 * r->WV_im[i]);
+        for (int i = 0; i < n; i++)
+            for (int k = 0; k < m; k++) Y[i * m + k] = cdiv(A[i * m + k], C(r->mu_re[k] - w2, r->mu_im[k]));
+        if (g) gm_re = r->gm_re + (size_t)c->load * m, gm_im = r->gm_im + (size_t)c->load * m;
+    } else {
+        for (int i = 0; i < n * m; i++) A[i] = C(-w2 * r->W_bi[i], r->Se_bi[i]);
+    }
+    if (modal) {
+        /* Y is complete */
+    } else if (m && !r->se_full) { /* A_ii diagonal: one reciprocal per mode */
         cplx *inv = Y + (size_t)n * m;
         for (int k = 0; k < m; k++) inv[k] = rdivc(1.0, C(r->omega2[k] - w2, r->Se_ii[k]));
         for (int i = 0; i < n; i++)
@@ -100,7 +125,9 @@ static int line(UciComponent *c, double f, cplx *D, cplx *T, char *msg) {
             D[j * n + i] = D[i * n + j];
         }
         cplx acc = C(0.0, 0.0); /* T = -(g_b - Y g_i), g complex where loads_im is given */
-        if (g && m)
+        if (modal && gm_re) /* on the complex-modes path Y multiplies the modal load V^T g_i */
+            for (int k = 0; k < m; k++) acc = cadd(acc, cmul(Y[i * m + k], C(gm_re[k], gm_im[k])));
+        else if (g && m && !modal)
             for (int k = 0; k < m; k++) acc = cadd(acc, cmul(Y[i * m + k], C(g[n + k], gi ? gi[n + k] : 0.0)));
         T[i] = C(-((g ? g[i] : 0.0) - acc.re), -((gi ? gi[i] : 0.0) - acc.im));
     }
