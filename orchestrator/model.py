@@ -278,14 +278,30 @@ class System:
         self.close()
 
 
+def make_components(spec, progress: bool = True) -> dict:
+    """The components of a loaded system file (built-in kinds reduced side by side where the cache lacks
+    them, FMUs, files), not yet coupled; on an error the ones made are closed."""
+    from tqdm import tqdm
+
+    prebuild([(c.kind, c.parameters, n) for n, c in spec.components.items() if c.kind is not None], progress)
+    comps = {}
+    try:
+        for name, c in tqdm(spec.components.items(), desc=f"components of {spec.name}", disable=not progress,
+                            unit="component"):
+            comps[name] = make_component(c)
+    except BaseException:
+        for c in comps.values():
+            c.close()
+        raise
+    return comps
+
+
 def build_system(system: str, progress: bool = True, fmu_dir: str | None = None, strict: bool = False,
                  targets=None) -> System:
     """Load a system file (or a shipped system's name) and make its components (built-in kinds, FMUs,
     files); ``fmu_dir``: run the built-in components through their FMUs (``uci build --system``);
     ``strict``: non-reciprocal or active component data is an error (as ``strict = true`` in the file);
     ``targets``: evaluate only these of the receiver's targets (as ``targets = [...]`` in the file)."""
-
-    from tqdm import tqdm
 
     spec = load_system(system)
     spec.strict = bool(spec.strict or strict)
@@ -320,12 +336,8 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
 
                 check_pin(c.sha256, path, f"{spec.path}: component {name!r} (--fmus {fmu_dir})")
             c.kind, c.fmu, c.parameters = None, path, fmu_parameters(c, path, f"{spec.path}: --fmus {fmu_dir}")
-    prebuild([(c.kind, c.parameters, n) for n, c in spec.components.items() if c.kind is not None], progress)
-    comps = {}
+    comps = make_components(spec, progress)
     try:
-        for name, c in tqdm(spec.components.items(), desc=f"components of {spec.name}", disable=not progress,
-                            unit="component"):
-            comps[name] = make_component(c)
         source = spec.components[spec.receiver].ntf
         model_ntf(spec, comps)
         # a model's NTFs are tabulated again whenever the receiver's parameters change; an archive's table

@@ -172,7 +172,9 @@ NOT_A_ROUTE = {"cms-study": "the shipped test structure, verified against direct
                "main": "build + run + orientation-study of the shipped suspension, each a route of its own",
                "tpa": "blocked-force identification on a system, checked in closed form (tests/test_tpa.py)",
                "bushing": "the bushing FE itself (tests/test_bushing.py); its --rotate is a route",
-               "clean": "computes nothing: removes what stopped runs left (tests/test_hostile_inputs.py)"}
+               "clean": "computes nothing: removes what stopped runs left (tests/test_hostile_inputs.py)",
+               "show": "computes no response: draws a system as placed, at the coupling's reference points "
+                       "(tests/test_show.py)"}
 
 
 def test_every_input_route_joins_the_route_matrix():
@@ -275,7 +277,7 @@ def test_no_capability_is_found_by_probing():
 #: libraries imported where they are used, not at module top: optional extras, or costly enough to import that
 #: ``uci --help`` and the FMU runtimes should not pay for them
 HEAVY = ("h5py", "matplotlib", "tqdm", "distributed", "dask", "scipy.stats", "scipy.optimize", "pyuff", "pyyeti",
-         "meshio", "fmpy", "pythonfmu", "threadpoolctl", "multiprocessing", "jsonschema")
+         "meshio", "fmpy", "pythonfmu", "threadpoolctl", "multiprocessing", "jsonschema", "plotly", "mpl_toolkits")
 
 
 def test_imports_sit_at_module_top_unless_they_are_heavy():

@@ -176,3 +176,49 @@ def revolved_box_union_mesh(boxes: list[tuple], h, holes=(), refine=()) -> MeshD
     p = np.vstack([r * np.cos(th), r * np.sin(th), z])[:, first]
     mesh = skfem.MeshHex(np.ascontiguousarray(p), np.ascontiguousarray(inv[m.t]))
     return MeshData(mesh.with_subdomains(m.subdomains) if m.subdomains else mesh)
+
+
+@dataclass
+class Surface:
+    """A part's outer surface for viewing, in its own frame: ``points`` (n, 3) [m], ``triangles`` (k, 3)
+    indices, and ``loads`` {load case: (application point (3,), unit direction (3,))}."""
+
+    points: np.ndarray
+    triangles: np.ndarray
+    loads: dict = field(default_factory=dict)
+
+
+def outer_surface(mesh: skfem.Mesh, loads: dict | None = None) -> Surface:
+    """The boundary faces of a hexahedral mesh as triangles (two per quadrilateral face), for a view: each
+    face's four corners are put in cyclic order about its centre in its plane."""
+    facets = mesh.facets[:, mesh.boundary_facets()]  # (4, nf) corner indices
+    used, inverse = np.unique(facets, return_inverse=True)
+    quads = inverse.reshape(facets.shape).T
+    pts = mesh.p[:, used].T
+    corners = pts[quads]  # (nf, 4, 3)
+    centre = corners.mean(axis=1, keepdims=True)
+    rel = corners - centre
+    normal = np.cross(rel[:, 0], rel[:, 1])
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+    e1 = rel[:, 0] / np.maximum(np.linalg.norm(rel[:, 0], axis=1, keepdims=True), 1e-300)
+    e2 = np.cross(normal, e1)
+    angle = np.arctan2(np.einsum("fkd,fd->fk", rel, e2), np.einsum("fkd,fd->fk", rel, e1))
+    q = np.take_along_axis(quads, np.argsort(angle, axis=1), axis=1)
+    tri = np.concatenate([q[:, [0, 1, 2]], q[:, [0, 2, 3]]])
+    return Surface(pts, tri, dict(loads or {}))
+
+
+def annulus_surface(inner_radius: float, outer_radius: float, length: float, n: int = 32) -> Surface:
+    """The surface of a tube along z over −L/2 … L/2 (a bushing's rubber between its sleeves) as triangles."""
+    t = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    ring = lambda r, z: np.column_stack([r * np.cos(t), r * np.sin(t), np.full(n, z)])  # noqa: E731
+    L2 = length / 2
+    pts = np.vstack([ring(inner_radius, -L2), ring(inner_radius, L2), ring(outer_radius, -L2), ring(outer_radius, L2)])
+    k = np.arange(n)
+    k1 = (k + 1) % n
+    tri = []
+    for a, b in ((0, 1), (2, 3), (0, 2), (1, 3)):  # inner wall, outer wall, the two end rings
+        A, B = a * n, b * n
+        tri += [np.column_stack([A + k, A + k1, B + k1]), np.column_stack([A + k, B + k1, B + k])]
+    return Surface(pts, np.vstack(tri))
+

@@ -36,7 +36,7 @@ import skfem
 from ..contract import check_load_case, uci_interfaces
 from ..errors import InputError
 from ..fe.axisym import HarmonicFE, rigid_sleeve_map, volume
-from ..fe.mesh import max_elements as mesh_limit
+from ..fe.mesh import annulus_surface, max_elements as mesh_limit
 from ..fe.rubber import Rubber, default_rubber, from_parameters, split_coefficients
 from ..fe.solvers import CondensedPencil
 from .base import REQUIRED, number, take
@@ -374,3 +374,10 @@ def make(parameters: dict, name: str = "bushing") -> ReducedBushing:
             raise InputError(f"{where}: rubber table {mat!r} is incomplete ({exc})") from None
     fe = Bushing(p["inner_radius"], p["outer_radius"], p["length"], material, name=name, n_radial=int(p["n_radial"]))
     return fe.reduced(float(p["f_max"]), p["rubber_range"])
+
+
+def surface(parameters: dict, name: str = "bushing"):
+    """The rubber tube between the sleeves (along the bushing's z axis, −L/2 … L/2) for a view."""
+    p = take(parameters, PARAMETERS, f"component {name!r}")
+    a, b, L = (number(p[k], k, f"component {name!r}") for k in ("inner_radius", "outer_radius", "length"))
+    return annulus_surface(a, b, L)

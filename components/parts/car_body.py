@@ -44,7 +44,7 @@ from ..contract import outputs_of
 from ..errors import InputError
 from ..fe.interfaces import make_interface
 from ..fe.materials import STEEL
-from ..fe.mesh import box_union_mesh
+from ..fe.mesh import Surface, box_union_mesh, outer_surface
 from ..fe.solid import FEModel
 from ..reduction.craig_bampton import Substructure, reduce_uci
 from ..tpa import NoiseTransferFunctions
@@ -213,3 +213,10 @@ def noise_transfer_functions(component, parameters: dict, f_hz, name: str = "car
                                       f"{where} cabin model")
     except InputError as exc:
         raise InputError(f"{where}: {exc}") from None
+
+
+def surface(parameters: dict, name: str = "car") -> Surface:
+    """The body's outer surface for a view (a coarse grid of its boxes; the floor panel's cabin is not
+    drawn)."""
+    p = take({k: v for k, v in parameters.items() if k in PARAMETERS}, PARAMETERS, f"component {name!r}")
+    return outer_surface(box_union_mesh(boxes(design(p["design"])), 0.1).mesh)

@@ -41,7 +41,7 @@ import numpy as np
 from ..errors import InputError
 from ..fe.interfaces import make_interface
 from ..fe.materials import STEEL as _STEEL
-from ..fe.mesh import box_union_mesh
+from ..fe.mesh import Surface, box_union_mesh, outer_surface
 from ..fe.solid import FEModel
 from ..reduction.craig_bampton import Substructure, reduce_uci
 from .base import REQUIRED, take
@@ -277,3 +277,17 @@ def make(parameters: dict, name: str | None = None):
     layout = _check_layout(str(p["layout"]))
     sub = _structure(float(p["mesh_size"]), float(p["e_rel"]), layout).substructures[p["part"]]
     return reduce_uci(sub, 2000.0 if p["part"] in SOFT else 16000.0, name or p["part"])
+
+
+def surface(parameters: dict, name: str | None = None) -> Surface:
+    """One substructure's outer surface for a view (its boxes in the structure's frame); the cross carries
+    the load F: the traction on the end face of arm −y."""
+    p = take(parameters, PARAMETERS, f"component {name or parameters.get('part')!r}")
+    if p["part"] not in PARTS:
+        raise InputError(f"component {name!r}: part {p['part']!r}; the test structure has {', '.join(PARTS)}")
+    own = [b for b in boxes(_check_layout(str(p["layout"]))) if b[0] == p["part"]]
+    loads = {}
+    if p["part"] == "sub3":
+        t = np.asarray(TRACTION, float)
+        loads["F"] = (np.array([0.0, -REACH, THICKNESS / 2]), t / np.linalg.norm(t))
+    return outer_surface(box_union_mesh(own, 0.02).mesh, loads)

@@ -45,7 +45,7 @@ import numpy as np
 from ..errors import InputError
 from ..fe.interfaces import make_interface
 from ..fe.materials import STEEL
-from ..fe.mesh import box_union_mesh
+from ..fe.mesh import Surface, box_union_mesh, outer_surface
 from ..fe.solid import FEModel
 from ..reduction.craig_bampton import Substructure, reduce_uci
 from .base import take
@@ -215,3 +215,14 @@ def make(parameters: dict, name: str = "arm"):
     except InputError as exc:
         raise InputError(f"component {name!r}: {exc}") from None
     return reduce_uci(build(d, h=p["mesh_size"], knuckle=bool(p["knuckle"])), p["freq_limit"], name)
+
+
+def surface(parameters: dict, name: str = "arm") -> Surface:
+    """The arm's outer surface for a view (a coarse grid of its boxes: every face of the design is a grid
+    line) and where its loads act: the knuckle face's centre, along +x (load ``x``) and +y (load ``y``)."""
+    p = take(parameters, PARAMETERS, f"component {name!r}")
+    d = design(p["design"], p["geometry"])
+    boxes, holes = geometry(d)
+    kp = knuckle_point(d)
+    return outer_surface(box_union_mesh(boxes, 0.05, holes=holes).mesh,
+                         {"x": (kp, np.array([1.0, 0.0, 0.0])), "y": (kp, np.array([0.0, 1.0, 0.0]))})

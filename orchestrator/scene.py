@@ -1,0 +1,228 @@
+"""What a system looks like as placed: each component's surface, its interfaces' reference points and axes,
+the connections (with the gap between the two reference points each joins) and the loads — the scene that
+``uci show`` draws, and checks an engineer makes by eye (a bushing placed or turned wrongly, a reference point
+off its part, a load on the wrong face).
+
+Geometry comes from the built-in kinds' ``surface(parameters)`` (a coarse outer surface in the component's
+frame, and where its load cases act); a component without one (a matrix, table or FMU component, a kind
+without a surface) is drawn as a labelled glyph at its interfaces. Every point is placed as the coupling
+places it, x_global = position + R x_component (:class:`components.coupling.Placement`), and the interface
+axes as R × axes, so the scene's reference points are the coupling's.
+"""
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+
+from components.formats.atomic import atomic_path
+from components.parts import BUILTIN
+
+from .io import all_or_nothing, save_figure
+from .model import make_components
+from .plotting import pyplot
+from .system import load_system
+
+#: reference points further apart than this [m] are a gap (the coupling refuses them: components.coupling)
+GAP_TOL = 1e-9
+
+
+def system_scene(system: str, progress: bool = True) -> dict:
+    """The scene of a system file, SSP archive or shipped system's name, as plain data (SI units, global axes).
+
+    Keys: ``system``; ``components`` {name: {kind, points (n, 3), triangles (k, 3), glyph (bool)}};
+    ``interfaces`` {"comp.iface": {point (3,), axes (3, 3) columns = local x, y, z}}; ``connections``
+    [{a, b, point_a, point_b, gap_m}]; ``loads`` [{name, component, case, point, direction}] (direction None
+    where the component does not say where its load acts); ``bounds`` [[min], [max]].
+    """
+
+    spec = load_system(system)
+    comps = make_components(spec, progress)
+    try:
+        return _scene(spec, comps)
+    finally:
+        for c in comps.values():
+            c.close()
+
+
+def _scene(spec, comps) -> dict:
+    components, interfaces, local_loads = {}, {}, {}
+    for name, c in spec.components.items():
+        pl = c.placement
+        for i in comps[name].interfaces:
+            interfaces[f"{name}.{i.name}"] = {"point": pl.position + pl.R @ i.ref_point, "axes": pl.R @ i.axes}
+        module = BUILTIN.get(c.kind) if c.kind is not None else None
+        if module is not None and hasattr(module, "surface"):
+            s = module.surface(c.parameters, name)
+            components[name] = {"kind": c.kind, "points": pl.position + s.points @ pl.R.T,
+                                "triangles": s.triangles, "glyph": False}
+            local_loads[name] = {k: (pl.position + pl.R @ p, pl.R @ d) for k, (p, d) in s.loads.items()}
+        else:
+            pts = np.array([interfaces[f"{name}.{i.name}"]["point"] for i in comps[name].interfaces])
+            components[name] = {"kind": c.kind or ("fmu" if c.fmu else "file"), "points": pts,
+                                "triangles": np.zeros((0, 3), int), "glyph": True}
+    connections = []
+    for a, b in spec.connections:
+        pa, pb = interfaces[a]["point"], interfaces[b]["point"]
+        connections.append({"a": a, "b": b, "point_a": pa, "point_b": pb, "gap_m": float(np.linalg.norm(pa - pb))})
+    loads = []
+    for ld in spec.loads:
+        where = local_loads.get(ld.component, {}).get(ld.case)
+        if where is None:  # no geometry for it: the component's centre, no direction
+            point, direction = components[ld.component]["points"].mean(axis=0), None
+        else:
+            point, direction = where
+        loads.append({"name": ld.name, "component": ld.component, "case": ld.case, "point": point,
+                      "direction": direction})
+    every = np.vstack([c["points"] for c in components.values()])
+    return {"system": spec.name, "components": components, "interfaces": interfaces, "connections": connections,
+            "loads": loads, "bounds": np.array([every.min(axis=0), every.max(axis=0)])}
+
+
+def gaps(scene: dict, tol: float = GAP_TOL) -> list[str]:
+    """One line per connection whose two reference points do not meet (what ``uci run`` would refuse)."""
+    return [f"connection {c['a']} ↔ {c['b']}: the reference points are {c['gap_m']:.4g} m apart"
+            for c in scene["connections"] if c["gap_m"] > tol]
+
+
+def _plain(x):
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
+
+
+def write_scene(scene: dict, path: str) -> None:
+    """The scene as JSON (metres, global axes)."""
+
+    with atomic_path(path) as tmp, open(tmp, "w") as fh:
+        json.dump({"units": "m", **_plain(scene)}, fh)
+
+
+VIEWS = {"iso": (25.0, -60.0), "top": (90.0, -90.0), "side": (0.0, -90.0)}  # (elevation, azimuth) [deg]
+
+
+def draw_views(scene: dict, out: str) -> list[str]:
+    """PNG views ``view_iso.png``, ``view_top.png``, ``view_side.png``: the surfaces, the interface points with
+    their axes (x red, y green, z blue), the connections (a gap in red, labelled) and the loads (arrows)."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    plt = pyplot()
+    lo, hi = np.asarray(scene["bounds"][0]), np.asarray(scene["bounds"][1])
+    size = float(np.max(hi - lo)) or 1.0
+    tab = plt.get_cmap("tab10")
+    colours = lambda k: tab([0, 1, 2, 4, 5, 7, 8, 9][k % 8])  # noqa: E731  (red is kept for gaps)
+    names = []
+    for view, (elev, azim) in VIEWS.items():
+        fig = plt.figure(figsize=(10, 7))
+        ax = fig.add_subplot(projection="3d")
+        for k, (name, c) in enumerate(scene["components"].items()):
+            pts, tri = np.asarray(c["points"]), np.asarray(c["triangles"], int)
+            if c["glyph"] or len(tri) == 0:
+                ax.scatter(*pts.T, s=80, marker="s", color=colours(k), label=f"{name} ({c['kind']}, no mesh)")
+            else:
+                ax.add_collection3d(Poly3DCollection(pts[tri], facecolor=colours(k), edgecolor="none",
+                                                     alpha=0.35, label=name))
+        arrow = 0.06 * size
+        for key, i in scene["interfaces"].items():
+            p, axes = np.asarray(i["point"]), np.asarray(i["axes"])
+            ax.scatter(*p, color="black", s=12)
+            for j, col in enumerate("rgb"):
+                ax.quiver(*p, *(arrow * axes[:, j]), color=col, linewidth=1.0)
+        for c in scene["connections"]:
+            if c["gap_m"] > GAP_TOL:
+                a, b = np.asarray(c["point_a"]), np.asarray(c["point_b"])
+                ax.plot(*np.array([a, b]).T, color="red", linewidth=2.5)
+                ax.text(*(0.5 * (a + b)), f"gap {c['gap_m'] * 1e3:.1f} mm\n{c['a']} ↔ {c['b']}", color="red",
+                        fontsize=8)
+        for ld in scene["loads"]:
+            if ld["direction"] is not None:
+                p = np.asarray(ld["point"])
+                ax.quiver(*p, *(2 * arrow * np.asarray(ld["direction"])), color="magenta", linewidth=2.0)
+                ax.text(*(p + 2.2 * arrow * np.asarray(ld["direction"])), f"load {ld['name']}", color="magenta",
+                        fontsize=8)
+        centre, half = 0.5 * (lo + hi), np.maximum(0.5 * (hi - lo), 0.1 * size) * 1.1  # true proportions
+        for setter, k in ((ax.set_xlim, 0), (ax.set_ylim, 1), (ax.set_zlim, 2)):
+            setter(centre[k] - half[k], centre[k] + half[k])
+        ax.set_box_aspect(tuple(half / half.max()))
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+        ax.view_init(elev=elev, azim=azim)
+        ax.set_title(f"{scene['system']}: {view} view (interface axes x red, y green, z blue; loads magenta)",
+                     fontsize=9)
+        ax.legend(loc="lower left", fontsize=7)
+        path = os.path.join(out, f"view_{view}.png")
+        save_figure(fig, path)
+        plt.close(fig)
+        names.append(os.path.basename(path))
+    return names
+
+
+def write_html(scene: dict, path: str) -> None:
+    """The scene as one self-contained interactive HTML page (plotly, its JavaScript inlined: it opens
+    offline); hover shows each interface's name and global reference point [m]."""
+    import plotly.graph_objects as go
+
+    traces = []
+    lo, hi = np.asarray(scene["bounds"][0]), np.asarray(scene["bounds"][1])
+    arrow = 0.06 * float(np.max(hi - lo) or 1.0)
+    for name, c in scene["components"].items():
+        pts, tri = np.asarray(c["points"]), np.asarray(c["triangles"], int)
+        if c["glyph"] or len(tri) == 0:
+            traces.append(go.Scatter3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], mode="markers+text", text=[name] * len(pts),
+                                       marker={"size": 8, "symbol": "square"}, name=f"{name} (no mesh)"))
+        else:
+            traces.append(go.Mesh3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], i=tri[:, 0], j=tri[:, 1], k=tri[:, 2],
+                                    opacity=0.4, name=name, showlegend=True, hoverinfo="name"))
+    keys = list(scene["interfaces"])
+    P = np.array([scene["interfaces"][k]["point"] for k in keys])
+    traces.append(go.Scatter3d(x=P[:, 0], y=P[:, 1], z=P[:, 2], mode="markers", marker={"size": 3, "color": "black"},
+                               name="interfaces", text=keys,
+                               hovertemplate="%{text}<br>x %{x:.4f} m<br>y %{y:.4f} m<br>z %{z:.4f} m<extra></extra>"))
+    for j, col in enumerate(("red", "green", "blue")):
+        seg = []
+        for k in keys:
+            p, ax = np.asarray(scene["interfaces"][k]["point"]), np.asarray(scene["interfaces"][k]["axes"])
+            seg += [p, p + arrow * ax[:, j], [np.nan] * 3]
+        seg = np.array(seg, float)
+        traces.append(go.Scatter3d(x=seg[:, 0], y=seg[:, 1], z=seg[:, 2], mode="lines", line={"color": col, "width": 4},
+                                   name=f"interface {'xyz'[j]} axes", hoverinfo="skip"))
+    for c in scene["connections"]:
+        if c["gap_m"] > GAP_TOL:
+            s = np.array([c["point_a"], c["point_b"]])
+            traces.append(go.Scatter3d(x=s[:, 0], y=s[:, 1], z=s[:, 2], mode="lines", line={"color": "red", "width": 8},
+                                       name=f"gap {c['gap_m'] * 1e3:.1f} mm: {c['a']} ↔ {c['b']}"))
+    for ld in scene["loads"]:
+        if ld["direction"] is not None:
+            p, d = np.asarray(ld["point"]), np.asarray(ld["direction"])
+            s = np.array([p, p + 2 * arrow * d])
+            traces.append(go.Scatter3d(x=s[:, 0], y=s[:, 1], z=s[:, 2], mode="lines+text", text=["", f"load {ld['name']}"],
+                                       line={"color": "magenta", "width": 6}, name=f"load {ld['name']}"))
+    fig = go.Figure(traces)
+    fig.update_layout(title=f"{scene['system']} as placed", scene={"aspectmode": "data", "xaxis_title": "x [m]",
+                                                                   "yaxis_title": "y [m]", "zaxis_title": "z [m]"})
+    with atomic_path(path) as tmp:
+        fig.write_html(tmp, include_plotlyjs=True, full_html=True)
+
+
+@all_or_nothing
+def show(system: str, out: str, progress: bool = True) -> list[str]:
+    """``uci show SYSTEM --out DIR``: ``scene.json``, the PNG views and ``system_view.html``, all or nothing."""
+    scene = system_scene(system, progress)
+    write_scene(scene, os.path.join(out, "scene.json"))
+    names = ["scene.json", *draw_views(scene, out)]
+    write_html(scene, os.path.join(out, "system_view.html"))
+    names.append("system_view.html")
+    lines = [f"wrote {out}/: {', '.join(names)}"]
+    lines += [f"warning: {g} (uci run refuses this placement)" for g in gaps(scene)]
+    if not gaps(scene):
+        lines.append(f"every connection's reference points meet (within {GAP_TOL:g} m)")
+    return lines
+

@@ -1,0 +1,102 @@
+"""``uci show``: the scene of a system as placed — its reference points are the coupling's, a misplaced
+bushing shows its gap, every component is drawn (a surface, or a glyph where it has no mesh), the files are
+written all or nothing, and bad input is one message with nothing written."""
+import json
+
+import numpy as np
+import pytest
+
+from orchestrator.cli import main
+
+from suspension_rig import COARSE
+
+
+@pytest.fixture(scope="module")
+def coarse(tmp_path_factory):
+    d = tmp_path_factory.mktemp("show")
+    p = d / "coarse.toml"
+    p.write_text(COARSE.format(start=1.0))
+    return p
+
+
+def test_the_scene_places_every_reference_point_where_the_coupling_does(coarse, tmp_path):
+    from orchestrator.model import build_system
+
+    out = tmp_path / "view"
+    assert main(["show", str(coarse), "--out", str(out), "--no-progress"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["scene.json", "system_view.html", "view_iso.png",
+                                                       "view_side.png", "view_top.png"]
+    scene = json.loads((out / "scene.json").read_text())
+    with build_system(str(coarse), progress=False) as m:
+        cp = m.coupling
+        for name, comp in cp.components.items():
+            pl = cp.placements[name]
+            for i in comp.interfaces:
+                got = scene["interfaces"][f"{name}.{i.name}"]
+                assert np.abs(np.array(got["point"]) - (pl.position + pl.R @ i.ref_point)).max() < 1e-9
+                # the axes the coupling turns the interface DOFs with (T_c = (R axes)ᵀ per block)
+                assert np.abs(np.array(got["axes"]) - pl.R @ i.axes).max() < 1e-12
+    assert all(c["gap_m"] < 1e-9 for c in scene["connections"]) and len(scene["connections"]) == 4
+    # bushing 2 turned +90° about y: its axis (local z) is global x; its surface lies around eye 2
+    b2 = np.array(scene["components"]["bushing2"]["points"])
+    assert np.ptp(b2[:, 0]) == pytest.approx(0.060) and np.allclose(b2.mean(axis=0), [0.0, 0.4, 0.0], atol=1e-12)
+    # the loads act on the knuckle face, along x and y
+    loads = {ld["name"]: ld for ld in scene["loads"]}
+    assert loads["x"]["direction"] == [1.0, 0.0, 0.0] and loads["y"]["direction"] == [0.0, 1.0, 0.0]
+    assert loads["x"]["point"][0] == pytest.approx(0.4275)
+    html = (out / "system_view.html").read_text()
+    assert "Plotly.newPlot" in html and 'src="http' not in html  # plotly.js inlined: the page opens offline
+
+
+def test_a_misplaced_bushing_shows_its_gap(coarse, tmp_path, capsys):
+    """A bushing 25 mm off its eye: uci run refuses the system, uci show draws it and names the gap."""
+    text = coarse.read_text().replace("position = [0.0, 0.4, 0.0]", "position = [0.0, 0.425, 0.0]")
+    assert text != coarse.read_text()
+    bad = tmp_path / "misplaced.toml"
+    bad.write_text(text)
+    assert main(["run", str(bad), "--out", str(tmp_path / "run"), "--no-progress"]) == 2
+    assert "reference points differ" in capsys.readouterr().err
+    assert main(["show", str(bad), "--out", str(tmp_path / "v"), "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert "bushing2" in printed and "0.025 m apart" in printed
+    scene = json.loads((tmp_path / "v" / "scene.json").read_text())
+    gaps = {(c["a"], c["b"]): c["gap_m"] for c in scene["connections"]}
+    assert gaps[("arm.eye2", "bushing2.outer")] == pytest.approx(0.025, abs=1e-12)
+    assert gaps[("bushing2.inner", "car.mount2")] == pytest.approx(0.025, abs=1e-12)
+    assert gaps[("arm.eye1", "bushing1.outer")] < 1e-12
+
+
+def test_a_component_without_a_mesh_is_a_glyph_at_its_interfaces(tmp_path):
+    """A component file (matrices, no mesh) is drawn at its interfaces' reference points."""
+    from components.formats import save_component
+    from components.reduction import from_matrices
+
+    K = np.diag([2e6, 3e6, 4e6, 5e6, 6e6, 7e6]) * 1.0
+    part = from_matrices("spring", K, np.eye(6), [{"name": "a", "ref_point": [0.1, 0.2, 0.3]}], eta=0.01,
+                         loads={"push": np.eye(6)[0]})
+    save_component(part, tmp_path / "spring.npz")
+    place = 'placement = { position = [1.0, 0.0, 0.0], angles_deg = [0.0, 0.0, 90.0] }'
+    (tmp_path / "s.toml").write_text(
+        'name = "two"\nreceiver = "t"\nconnections = [["s.a", "t.a"]]\n[frequencies]\nstart = 1.0\nstop = 10.0\n'
+        f'step = 1.0\n[components.s]\nfile = "{tmp_path / "spring.npz"}"\n{place}\n'
+        f'[components.t]\nfile = "{tmp_path / "spring.npz"}"\n{place}\n'
+        '[[loads]]\nname = "push"\ncomponent = "s"\ncase = "push"\n')
+    from orchestrator.scene import system_scene
+
+    scene = system_scene(str(tmp_path / "s.toml"), progress=False)
+    s = scene["components"]["s"]
+    assert s["glyph"] and np.allclose(s["points"], [[1.0 - 0.2, 0.1, 0.3]], atol=1e-12)
+    assert scene["loads"][0]["direction"] is None  # a matrix component does not say where its load acts
+    from orchestrator.scene import draw_views
+
+    assert draw_views(scene, str(tmp_path)) == ["view_iso.png", "view_top.png", "view_side.png"]
+
+
+def test_bad_show_requests_write_nothing(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["show", str(tmp_path / "none.toml"), "--out", str(out), "--no-progress"]) == 2
+    assert "none.toml" in capsys.readouterr().err and not out.exists()
+    p = tmp_path / "s.toml"
+    p.write_text(COARSE.format(start=1.0).replace('model = "link_arm"', 'model = "link_arms"'))
+    assert main(["show", str(p), "--out", str(out), "--no-progress"]) == 2
+    assert "link_arms" in capsys.readouterr().err and not out.exists()
