@@ -10,8 +10,10 @@ import numpy as np
 from components.contract import DOF_NAMES
 
 from .io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
+from . import provenance
 from .model import build_system
 from .plotting import pyplot
+from .report import write_report
 from .targets import bands as share_bands
 
 
@@ -114,15 +116,19 @@ def negative_power(res) -> list[str]:
 
 @all_or_nothing
 def run_system(system: str, out: str, fmu_dir: str | None = None, progress: bool = True,
-               strict: bool = False, targets=None) -> list[str]:
-    """``uci run``: evaluate a system (file or shipped name) and write its result files; returns the
-    report lines. ``targets``: a subset of the receiver's targets."""
+               strict: bool = False, targets=None, report: bool = False) -> list[str]:
+    """``uci run``: evaluate a system (file or shipped name) and write its result files and
+    ``provenance.json``; returns the report lines. ``targets``: a subset of the receiver's targets;
+    ``report``: also ``report.html`` (:func:`orchestrator.report.write_report`)."""
 
     model = build_system(system, progress=progress, fmu_dir=fmu_dir, strict=strict, targets=targets)
     try:
         prepare_output_folder(out)
         res = model.evaluate()
         files = write_results(out, model, res)
+        files.append(provenance.write(out, provenance.system_inputs(model.spec)))
+        if report:
+            files.append(write_report(out))
     finally:
         model.close()
     lines = [f"wrote {out}/: {', '.join(files)}"]

@@ -19,6 +19,7 @@ import numpy as np
 from components.formats.atomic import atomic_path
 from components.parts import BUILTIN
 
+from . import provenance
 from .io import all_or_nothing, save_figure
 from .model import make_components
 from .plotting import pyplot
@@ -37,7 +38,11 @@ def system_scene(system: str, progress: bool = True) -> dict:
     where the component does not say where its load acts); ``bounds`` [[min], [max]].
     """
 
-    spec = load_system(system)
+    return scene_of(load_system(system), progress)
+
+
+def scene_of(spec, progress: bool = True) -> dict:
+    """:func:`system_scene` of a loaded system file."""
     comps = make_components(spec, progress)
     try:
         return _scene(spec, comps)
@@ -105,6 +110,7 @@ def write_scene(scene: dict, path: str) -> None:
         json.dump({"units": "m", **_plain(scene)}, fh)
 
 
+PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#7f7f7f", "#bcbd22", "#17becf")  # no red
 VIEWS = {"iso": (25.0, -60.0), "top": (90.0, -90.0), "side": (0.0, -90.0)}  # (elevation, azimuth) [deg]
 
 
@@ -165,9 +171,9 @@ def draw_views(scene: dict, out: str) -> list[str]:
     return names
 
 
-def write_html(scene: dict, path: str) -> None:
-    """The scene as one self-contained interactive HTML page (plotly, its JavaScript inlined: it opens
-    offline); hover shows each interface's name and global reference point [m]."""
+def scene_figure(scene: dict):
+    """The scene as a plotly figure (a scene from :func:`system_scene` or read back from scene.json): hover
+    shows each interface's name and global reference point [m]."""
     import plotly.graph_objects as go
 
     traces = []
@@ -180,7 +186,8 @@ def write_html(scene: dict, path: str) -> None:
                                        marker={"size": 8, "symbol": "square"}, name=f"{name} (no mesh)"))
         else:
             traces.append(go.Mesh3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], i=tri[:, 0], j=tri[:, 1], k=tri[:, 2],
-                                    opacity=0.4, name=name, showlegend=True, hoverinfo="name"))
+                                    opacity=0.4, name=name, showlegend=True, hoverinfo="name",
+                                    color=PALETTE[len(traces) % len(PALETTE)]))
     keys = list(scene["interfaces"])
     P = np.array([scene["interfaces"][k]["point"] for k in keys])
     traces.append(go.Scatter3d(x=P[:, 0], y=P[:, 1], z=P[:, 2], mode="markers", marker={"size": 3, "color": "black"},
@@ -207,19 +214,27 @@ def write_html(scene: dict, path: str) -> None:
                                        line={"color": "magenta", "width": 6}, name=f"load {ld['name']}"))
     fig = go.Figure(traces)
     fig.update_layout(title=f"{scene['system']} as placed", scene={"aspectmode": "data", "xaxis_title": "x [m]",
-                                                                   "yaxis_title": "y [m]", "zaxis_title": "z [m]"})
+                                                                   "yaxis_title": "y [m]", "zaxis_title": "z [m]"},
+                      height=700)
+    return fig
+
+
+def write_html(scene: dict, path: str) -> None:
+    """The scene as one self-contained interactive HTML page (plotly, its JavaScript inlined: it opens
+    offline)."""
     with atomic_path(path) as tmp:
-        fig.write_html(tmp, include_plotlyjs=True, full_html=True)
+        scene_figure(scene).write_html(tmp, include_plotlyjs=True, full_html=True)
 
 
 @all_or_nothing
 def show(system: str, out: str, progress: bool = True) -> list[str]:
     """``uci show SYSTEM --out DIR``: ``scene.json``, the PNG views and ``system_view.html``, all or nothing."""
-    scene = system_scene(system, progress)
+    spec = load_system(system)
+    scene = scene_of(spec, progress)
     write_scene(scene, os.path.join(out, "scene.json"))
     names = ["scene.json", *draw_views(scene, out)]
     write_html(scene, os.path.join(out, "system_view.html"))
-    names.append("system_view.html")
+    names += ["system_view.html", provenance.write(out, provenance.system_inputs(spec))]
     lines = [f"wrote {out}/: {', '.join(names)}"]
     lines += [f"warning: {g} (uci run refuses this placement)" for g in gaps(scene)]
     if not gaps(scene):

@@ -120,7 +120,7 @@ def test_system_files_of_version_0_1_still_load_and_run(tmp_path):
     old = np.loadtxt(os.path.join(FIXTURES, "two_tyres_power.csv"), delimiter=",", skiprows=1)
     assert np.abs(new - old).max() <= 1e-12 * np.abs(old).max()
     assert sorted(os.listdir(tmp_path / "o")) == ["path_share.csv", "power.csv", "power.png", "power_dof.png",
-                                                  "results.h5"]
+                                                  "provenance.json", "results.h5"]
 
 
 def test_missing_parts_are_reduced_side_by_side_into_the_cache(tmp_path, monkeypatch):

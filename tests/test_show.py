@@ -24,8 +24,8 @@ def test_the_scene_places_every_reference_point_where_the_coupling_does(coarse, 
 
     out = tmp_path / "view"
     assert main(["show", str(coarse), "--out", str(out), "--no-progress"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["scene.json", "system_view.html", "view_iso.png",
-                                                       "view_side.png", "view_top.png"]
+    assert sorted(p.name for p in out.iterdir()) == ["provenance.json", "scene.json", "system_view.html",
+                                                       "view_iso.png", "view_side.png", "view_top.png"]
     scene = json.loads((out / "scene.json").read_text())
     with build_system(str(coarse), progress=False) as m:
         cp = m.coupling

@@ -25,12 +25,12 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     from . import (agreement, brake, build, bushing, check, clean, cms, export_ssp, main_job, optimise, orientation,
-                   rims, run, show, sweep, tpa, uncertainty, wrap)
+                   report, rims, run, show, sweep, tpa, uncertainty, wrap)
 
     p = _Parser(prog="uci", description="Substructuring with undeformed coupling interfaces")
     sub = p.add_subparsers(dest="command", required=True)
-    for command in (cms, build, main_job, export_ssp, bushing, brake, rims, run, show, orientation, sweep, tpa,
-                    uncertainty, optimise, agreement, wrap, check, clean):
+    for command in (cms, build, main_job, export_ssp, bushing, brake, rims, run, show, report, orientation, sweep,
+                    tpa, uncertainty, optimise, agreement, wrap, check, clean):
         command.add_parser(sub)
     return p
 
@@ -56,6 +56,9 @@ def main(argv=None) -> int:
         print("uci: interrupted", file=sys.stderr)
         return 130
     args = parser.parse_args(argv)
+    from ..provenance import set_command
+
+    set_command(["uci", *(sys.argv[1:] if argv is None else argv)])
     from components.errors import ComplexDiscarded, complex_discard_is_an_error
 
     from ..supplier import NotConforming
