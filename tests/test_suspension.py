@@ -3,6 +3,7 @@ balance, orientation invariances and patterns, condensed and rubber-variant re-e
 solve, mounted modes, target contributions, a brake source, damping. Its FMU routes, TPA, sweeps and bad
 input are in test_suspension_*.py."""
 import csv
+import re
 import subprocess
 import sys
 
@@ -393,7 +394,7 @@ def test_undamped_system_and_single_line_reports(model, tmp_path):
     q.write_text(COARSE.format(start=120.0).replace("stop = 500.0", "stop = 120.0"))
     lines = run_system(str(q), str(tmp_path / "one"), progress=False)
     assert any(ln.startswith("load x: P = ") and " W at 120 Hz; share bushing1 " in ln for ln in lines), lines
-    assert not any("nan" in ln for ln in lines)
+    assert not any(re.search(r"\bnan\b", ln) for ln in lines), lines  # (a word: "provenance" holds it)
 
 
 def test_brake_source_drives_the_suspension(system_file, nominal, tmp_path):
