@@ -130,3 +130,12 @@ STYLE = ("body{font-family:sans-serif;margin:2em;max-width:1200px} table{border-
 def report_folder(folder: str) -> list[str]:
     """``uci report``: :func:`write_report`, and the line that says where it is."""
     return [f"wrote {os.path.join(folder, write_report(folder))}"]
+
+
+def finish(out: str, report: bool, inputs=()) -> list[str]:
+    """What every command writes last into its output folder: ``provenance.json`` (the command, the
+    versions, the SHA-256 of ``inputs``) and, with ``report``, ``report.html``; returns their names."""
+    files = [provenance.write(out, inputs)]
+    if report:
+        files.append(write_report(out))
+    return files

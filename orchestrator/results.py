@@ -9,11 +9,11 @@ import numpy as np
 
 from components.contract import DOF_NAMES
 
-from .io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
 from . import provenance
+from .io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
 from .model import build_system
 from .plotting import pyplot
-from .report import write_report
+from .report import finish
 from .targets import bands as share_bands
 
 
@@ -126,9 +126,7 @@ def run_system(system: str, out: str, fmu_dir: str | None = None, progress: bool
         prepare_output_folder(out)
         res = model.evaluate()
         files = write_results(out, model, res)
-        files.append(provenance.write(out, provenance.system_inputs(model.spec)))
-        if report:
-            files.append(write_report(out))
+        files += finish(out, report, provenance.system_inputs(model.spec))
     finally:
         model.close()
     lines = [f"wrote {out}/: {', '.join(files)}"]

@@ -26,6 +26,7 @@ from components.coupling import PLACEMENT_PARAMS, path_names
 from components.errors import InputError, complex_discard_is_an_error
 from components.tpa import spl_db
 
+from . import provenance
 from .io import (
     all_or_nothing,
     atomic_path,
@@ -38,6 +39,7 @@ from .io import (
 )
 from .model import build_system
 from .plotting import pyplot
+from .report import finish
 from .system import load_system
 from .variants import Variants
 
@@ -471,9 +473,11 @@ def write_outputs(out, model, varies, points, res) -> list[str]:
 
 @all_or_nothing
 def run_sweep(system: str, vary: list[str], out: str, fmu_dir: str | None = None, scheduler: str | None = None,
-              workers: int | None = None, chunk_size: int = 8, progress: bool = True, strict: bool = False) -> list[str]:
+              workers: int | None = None, chunk_size: int = 8, progress: bool = True, strict: bool = False,
+              report: bool = False) -> list[str]:
     """``uci sweep``: the full-factorial grid of the ``vary`` ranges (``COMPONENT.PARAM=START:STOP:STEP``),
-    checkpointed in ``out``; returns the report lines."""
+    checkpointed in ``out``, ``provenance.json`` and with ``report`` ``report.html``; returns the report
+    lines."""
 
     varies = [parse_vary(v) for v in vary]
 
@@ -488,6 +492,7 @@ def run_sweep(system: str, vary: list[str], out: str, fmu_dir: str | None = None
         res = run_points(model, points, out, scheduler=scheduler, chunk_size=chunk_size, workers=workers,
                          progress=progress)
         files = write_outputs(out, model, varies, points, res)
+        files += finish(out, report, provenance.system_inputs(model.spec))
     finally:
         model.close()
     return [f"wrote {out}/: {', '.join(files)} ({len(points)} points)"]

@@ -85,3 +85,14 @@ def test_bad_report_requests_are_refused_with_nothing_written(tmp_path, capsys):
     assert main(["report", str(tmp_path / "empty")]) == 2
     assert "no result files" in capsys.readouterr().err
     assert sorted(p.name for p in (tmp_path / "empty").iterdir()) == ["notes.txt"]
+
+
+def test_studies_write_their_report_and_provenance(run_folder, tmp_path):
+    """--report on a study (a sweep here; orientation-study, rim-study and cms-study take it too)."""
+    system, _ = run_folder
+    out = tmp_path / "sweep"
+    assert main(["sweep", str(system), "--vary", "bushing1.angle_z=0:30:30", "--out", str(out), "--report",
+                 "--no-progress"]) == 0
+    page = (out / "report.html").read_text()
+    assert "<h2>sweep.png</h2>" in page and "<h2>provenance</h2>" in page and 'src="http' not in page
+    assert json.loads((out / "provenance.json").read_text())["command"][:2] == ["uci", "sweep"]

@@ -16,5 +16,6 @@ def add_parser(sub) -> None:
     c.add_argument("--e-rel", type=float, nargs="+", default=None, metavar="E",
                    help="relative Young's moduli of the blocks (default 1e-6 1e-5 … 1)")
     options.progress(c)
+    options.report(c)
     c.set_defaults(func=lambda a: run_study(a.out, a.quick, a.mode_factor, not a.no_progress, a.layout,
-                                            a.df, a.e_rel))
+                                            a.df, a.e_rel, a.report))

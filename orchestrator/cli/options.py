@@ -9,6 +9,11 @@ def progress(p) -> None:
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
+def report(p) -> None:
+    p.add_argument("--report", action="store_true", help="also write report.html: one offline page of the outputs "
+                                                         "(as uci report DIR)")
+
+
 def fmus(p) -> None:
     p.add_argument("--fmus", default=None, help="folder of built FMUs (<component>.fmu) to use for built-in components "
                    "(its SHA256SUMS, written by uci build, is checked)")

@@ -14,5 +14,6 @@ def add_parser(sub) -> None:
     options.fmus(o)
     options.sweep(o, chunk=20)
     options.strict(o)
+    options.report(o)
     o.set_defaults(func=lambda a: run_study(a.system, a.out, a.fmus, a.scheduler, a.workers, a.chunk_size,
-                                            not a.no_progress, a.loss_factors, a.strict))
+                                            not a.no_progress, a.loss_factors, a.strict, a.report))

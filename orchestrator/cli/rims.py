@@ -20,5 +20,6 @@ def add_parser(sub) -> None:
     p.add_argument("--system", help="also run this system (e.g. rim_suspension) once per rim: power into the car")
     options.pin(p)
     p.add_argument("--no-progress", action="store_true")
+    options.report(p)
     p.set_defaults(func=lambda a: run_study(a.out, a.rims, a.spl, a.fmin, a.fmax, a.df, a.n_theta, a.mesh_size,
-                                            a.system, not a.no_progress, a.patch, a.patch_mesh))
+                                            a.system, not a.no_progress, a.patch, a.patch_mesh, a.report))

@@ -13,7 +13,7 @@ def add_parser(sub) -> None:
                         "targets, else all)")
     options.fmus(r)
     options.strict(r)
-    r.add_argument("--report", action="store_true", help="also write report.html (as uci report DIR)")
+    options.report(r)
     options.progress(r)
     r.set_defaults(func=lambda a: run_system(a.system, a.out, a.fmus, not a.no_progress, a.strict,
                                              a.targets.split(",") if a.targets else None, a.report))

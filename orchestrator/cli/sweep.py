@@ -13,5 +13,6 @@ def add_parser(sub) -> None:
     options.fmus(w)
     options.sweep(w, chunk=8)
     options.strict(w)
+    options.report(w)
     w.set_defaults(func=lambda a: run_sweep(a.system, a.vary, a.out, a.fmus, a.scheduler, a.workers, a.chunk_size,
-                                            not a.no_progress, a.strict))
+                                            not a.no_progress, a.strict, a.report))

@@ -36,9 +36,10 @@ from components.parts import cross_structure as ts
 from components.reduction import craig_bampton, frequency_response
 
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_csv
+from ..plotting import pyplot
+from ..report import write_report
 
 LAYOUTS = ts.LAYOUTS  # where the blocks bond onto the arms: "end" faces or "side" (upper) faces
-from ..plotting import pyplot
 
 BANDS = {"low": (0.0, 100.0), "mid": (100.0, 600.0), "high": (600.0, 1000.0)}
 F_MAX = 1000.0
@@ -282,8 +283,9 @@ def write_outputs(out: str, f, responses, rows, settings: StudySettings, residua
 
 @all_or_nothing
 def run_study(out: str, quick: bool = False, mode_factor: float | None = None, progress: bool = True,
-              layout: str = "end", df: float | None = None, e_rels=None) -> list[str]:
-    """``uci cms-study``: compute and write the study of one layout; returns the report lines.
+              layout: str = "end", df: float | None = None, e_rels=None, report: bool = False) -> list[str]:
+    """``uci cms-study``: compute and write the study of one layout (with ``report`` also ``report.html``:
+    :func:`orchestrator.report.write_report`); returns the report lines.
 
     Parameters
     ----------
@@ -330,6 +332,8 @@ def run_study(out: str, quick: bool = False, mode_factor: float | None = None, p
         settings = dataclasses.replace(settings, mode_factor=mode_factor)
     f, responses, rows, residual_rows = run(settings, progress=progress)
     write_outputs(out, f, responses, rows, settings, residual_rows)
+    if report:
+        write_report(out)
     soft, overall = {}, {}
     for _layout, method, modes, e, _band, err, _err_log in rows:
         key = (method, modes)
@@ -337,7 +341,7 @@ def run_study(out: str, quick: bool = False, mode_factor: float | None = None, p
         if float(e) <= 1e-3:
             soft[key] = max(soft.get(key, 0.0), float(err))
     names = output_names(layout)
-    lines = [f"wrote {out}/{', '.join(names.values())}",
+    lines = [f"wrote {out}/{', '.join(list(names.values()) + (['report.html'] if report else []))}",
              f"{layout} layout, band errors on a {settings.df:g} Hz grid ({len(settings.grid)} lines)",
              "worst band relative difference to direct FE:   E_rel <= 1e-3   all E_rel"]
     for key, err in overall.items():

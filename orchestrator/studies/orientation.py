@@ -22,9 +22,11 @@ from components.errors import InputError
 from components.parts import car_body
 from components.tpa import band_level_db, spl_db
 
+from .. import provenance
 from ..io import all_or_nothing, atomic_path, prepare_output_folder, save_figure, write_block, write_csv
 from ..model import build_system
 from ..plotting import curves, fixed_layout, pyplot
+from ..report import finish
 from ..sweep import run_points
 
 FAMILIES = (("omega1x", "bushing1", "angle_x"), ("omega1y", "bushing1", "angle_y"),
@@ -420,10 +422,11 @@ def write_outputs(out, model, labels, res, nominal, timings: dict | None = None)
 @all_or_nothing
 def run_study(system: str, out: str, fmu_dir: str | None = None, scheduler: str | None = None,
               workers: int | None = None, chunk_size: int = 20, progress: bool = True,
-              loss_factors=None, strict: bool = False) -> list[str]:
+              loss_factors=None, strict: bool = False, report: bool = False) -> list[str]:
     """``uci orientation-study``: the four rotation families on ``system`` (default the shipped
     suspension), checkpointed in ``out``; with ``loss_factors`` the same once per car-body loss factor
-    (loss_sensitivity.csv/.png); returns the report lines."""
+    (loss_sensitivity.csv/.png); ``provenance.json``, and with ``report`` ``report.html``; returns the
+    report lines."""
 
     for eta in loss_factors or ():
         if not (np.isfinite(eta) and eta >= 0):
@@ -447,6 +450,7 @@ def run_study(system: str, out: str, fmu_dir: str | None = None, scheduler: str 
         write_csv(f"{out}/mounted_modes.csv", ["mode", "frequency_hz", "dominant_dof", "energy_share"],
                   [list(r.values()) for r in modes])
         files.append("mounted_modes.csv")
+        files += finish(out, report, provenance.system_inputs(model.spec))
     finally:
         model.close()
     n = (len(pts) + len(lpts)) * len(model.f_hz) * len(model.spec.loads)

@@ -14,6 +14,7 @@ from ..model import build_system
 from ..plotting import pyplot as _plt
 from ..pool import run_jobs
 from ..registry import make_builtin, prebuild
+from ..report import finish
 
 #: the five rims of thesis Table 6.1 (description, mass kg, static stiffness kN/m)
 TABLE_6_1 = {
@@ -79,7 +80,8 @@ def ranks(values) -> list[int]:
 @all_or_nothing
 def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, fmax: float = 300.0, df: float = 2.0,
               n_theta: int = 36, mesh_size: float = 0.02, system: str | None = None,
-              progress: bool = True, patch: float | None = None, patch_mesh: float | None = None) -> list[str]:
+              progress: bool = True, patch: float | None = None, patch_mesh: float | None = None,
+              report: bool = False) -> list[str]:
     """``uci rim-study``: rims.csv, rim_dynamic_stiffness.csv/.png, the Eq 6.1 correlation with ``spl`` and
     the power into the car per rim for ``system``; returns the report lines.
 
@@ -141,6 +143,7 @@ def run_study(out: str, rims=None, spl: str | None = None, fmin: float = 10.0, f
         files += correlate(out, rows, spl_data)
     if system:
         files += power_per_rim(out, system, names)
+    files += finish(out, report, [p for p in (spl,) if p])
     lines = [f"wrote {out}/: {', '.join(files)}",
              f"  load patch {patch * 1e3:g} mm square, {(patch_mesh or patch / 3) * 1e3:g} mm elements under it; "
              "hub held on its contact annulus"]
