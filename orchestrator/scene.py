@@ -16,12 +16,16 @@ import os
 
 import numpy as np
 
+from components.coupling import interface_transform
+from components.errors import InputError
+from components.fe.mesh import outer_surface
 from components.formats.atomic import atomic_path
 from components.parts import BUILTIN
+from components.reduction import reduce_uci
 
 from . import provenance
 from .io import all_or_nothing, save_figure
-from .model import make_components
+from .model import System, make_components
 from .plotting import pyplot
 from .system import load_system
 
@@ -226,15 +230,156 @@ def write_html(scene: dict, path: str) -> None:
         scene_figure(scene).write_html(tmp, include_plotlyjs=True, full_html=True)
 
 
+def deflection(spec, f_hz: float, load: str | None = None, progress: bool = True) -> dict:
+    """The operating deflection shape of a loaded system at one frequency [Hz] under one of its loads: per
+    component its surface points (global, m) and their complex displacement (global axes, m, e^{+iωt}).
+
+    A built-in kind with ``substructure(parameters)`` (the link arm, the ladder body, the test structure's
+    parts) is reduced again keeping its basis Θ, the system is solved at ``f_hz`` with it, and the
+    displacement of its mesh is recovered from its reduced coordinates, u = Θ q with the inner coordinates
+    from Eq 4.9 (thesis Eq 4.8): exact on the reduction's own space, so its interface nodes move as the rigid
+    bodies the coupled interface DOFs say. Any other component (a bushing, the floor-panel body with its
+    cabin, a file, an FMU) shows the translation of its interfaces' reference points (``rigid``: True).
+    """
+    f_all = np.asarray(spec.frequencies, float)
+    f = float(f_hz)
+    if not (np.isfinite(f) and f_all[0] * (1 - 1e-12) <= f <= f_all[-1] * (1 + 1e-12)):
+        raise InputError(f"--frequency {f_hz!r} Hz: outside the system's lines {f_all[0]:g}–{f_all[-1]:g} Hz")
+    names = [ld.name for ld in spec.loads]
+    load = names[0] if load is None else load
+    if load not in names:
+        raise InputError(f"--load {load!r}: the system's loads are {', '.join(names)}")
+    ld = spec.loads[names.index(load)]
+    spec.components[spec.receiver].ntf = None  # (the shape needs no targets)
+    comps = make_components(spec, progress)
+    meshes = {}
+    try:
+        for name, c in spec.components.items():
+            module = BUILTIN.get(c.kind) if c.kind is not None else None
+            got = module.substructure(c.parameters, name) if hasattr(module, "substructure") else None
+            if got is not None:  # the same reduction, keeping its basis
+                comps[name].close()
+                comps[name] = reduce_uci(got[0], got[1], name, keep_basis=True)
+                meshes[name] = got[0].model.mesh
+        res = System(spec, comps, f_hz=np.array([f])).evaluate()
+        out = {}
+        for name, comp in comps.items():
+            pl = spec.components[name].placement
+            U = res.response.motion(name)[0, :, names.index(load)]  # global axes
+            q_b = interface_transform(comp.interfaces, pl.R) @ U  # the component's own axes
+            if name in meshes:
+                q = comp.recover(f, q_b, None)
+                if ld.component == name:  # its internal load, scaled as the system scales it
+                    q = q + ld.factor(np.array([f]))[0] * comp.recover(f, np.zeros_like(q_b), ld.case)
+                u = comp.displacement(q).reshape(-1, 3)
+                surf = outer_surface(meshes[name])
+                out[name] = {"points": pl.position + surf.points @ pl.R.T, "triangles": surf.triangles,
+                             "displacement": u[surf.vertices] @ pl.R.T, "rigid": False,
+                             "q_b": q_b, "nodes": surf.vertices}
+            else:
+                pts = np.array([pl.position + pl.R @ i.ref_point for i in comp.interfaces])
+                disp = np.array([U[i.start:i.start + 3] for i in comp.interfaces])
+                out[name] = {"points": pts, "triangles": np.zeros((0, 3), int), "displacement": disp, "rigid": True}
+        return {"system": spec.name, "frequency_hz": f, "load": load, "components": out}
+    finally:
+        for c in comps.values():
+            c.close()
+
+
+def draw_deflection(shape: dict, out: str, frames: int = 16) -> list[str]:
+    """``ods_iso.png`` (the shape at its largest, coloured by |u| [m], with a colour bar) and ``ods.gif`` (one
+    period, ``frames`` frames), the deflection scaled so its largest is 8 % of the model's size."""
+    from matplotlib import animation
+    from matplotlib.colors import Normalize
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    plt = pyplot()
+    comps = shape["components"]
+    every = np.vstack([c["points"] for c in comps.values()])
+    lo, hi = every.min(axis=0), every.max(axis=0)
+    size = float(np.max(hi - lo)) or 1.0
+    umax = max(float(np.abs(c["displacement"]).max(initial=0.0)) for c in comps.values()) or 1.0
+    scale = 0.08 * size / umax
+    mags = {n: np.linalg.norm(np.abs(c["displacement"]), axis=1) for n, c in comps.items()}
+    norm = Normalize(0.0, max(float(m.max(initial=0.0)) for m in mags.values()) or 1.0)
+    cmap = plt.get_cmap("viridis")
+    fig = plt.figure(figsize=(10, 7))
+    ax = fig.add_subplot(projection="3d")
+    centre, half = 0.5 * (lo + hi), np.maximum(0.5 * (hi - lo), 0.1 * size) * 1.15
+
+    def draw(phase):
+        ax.cla()
+        for n, c in comps.items():
+            moved = c["points"] + scale * np.real(c["displacement"] * np.exp(1j * phase))
+            if c["rigid"]:
+                ax.scatter(*moved.T, c=cmap(norm(mags[n])), s=40, marker="s")
+                ax.text(*moved[0], f" {n} (interfaces)", fontsize=7)
+                continue
+            tri = np.asarray(c["triangles"])
+            colour = cmap(norm(mags[n][tri].mean(axis=1)))
+            ax.add_collection3d(Poly3DCollection(moved[tri], facecolors=colour, edgecolor="none"))
+        for setter, k in ((ax.set_xlim, 0), (ax.set_ylim, 1), (ax.set_zlim, 2)):
+            setter(centre[k] - half[k], centre[k] + half[k])
+        ax.set_box_aspect(tuple(half / half.max()))
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+        ax.view_init(*VIEWS["iso"])
+        ax.set_title(f"{shape['system']}: operating deflection at {shape['frequency_hz']:g} Hz, load "
+                     f"{shape['load']} (×{scale:.3g})", fontsize=9)
+
+    # the phase of the largest displacement, for the still picture
+    big = max(comps.values(), key=lambda c: np.abs(c["displacement"]).max(initial=0.0))["displacement"]
+    k = np.unravel_index(np.argmax(np.abs(big)), big.shape)
+    draw(-float(np.angle(big[k])))
+    fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, shrink=0.6, pad=0.12,
+                 label="|u| [m] (amplitude)")
+    save_figure(fig, os.path.join(out, "ods_iso.png"))
+    writer = animation.PillowWriter(fps=8)
+    with writer.saving(fig, os.path.join(out, "ods.gif"), dpi=80):  # (out: the command's staging folder)
+        for j in range(frames):
+            draw(2 * np.pi * j / frames)
+            writer.grab_frame()
+    plt.close(fig)
+    return ["ods_iso.png", "ods.gif"]
+
+
+def write_deflection(shape: dict, path: str) -> None:
+    """The shape as HDF5: per component ``points`` [m], ``displacement`` (complex, m), ``triangles``."""
+    import h5py
+
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as h:
+        h.attrs.update({"system": shape["system"], "frequency_hz": shape["frequency_hz"], "load": shape["load"],
+                        "units": "m; displacement complex amplitude, e^{+i omega t}, global axes"})
+        for n, c in shape["components"].items():
+            g = h.create_group(n)
+            g.attrs["rigid_interface_motion_only"] = bool(c["rigid"])
+            g["points_m"], g["displacement_m"], g["triangles"] = c["points"], c["displacement"], c["triangles"]
+
+
 @all_or_nothing
-def show(system: str, out: str, progress: bool = True) -> list[str]:
-    """``uci show SYSTEM --out DIR``: ``scene.json``, the PNG views and ``system_view.html``, all or nothing."""
+def show(system: str, out: str, progress: bool = True, frequency: float | None = None,
+         load: str | None = None) -> list[str]:
+    """``uci show SYSTEM --out DIR [--frequency F [--load NAME]]``: ``scene.json``, the PNG views and
+    ``system_view.html``; with ``frequency`` also the operating deflection shape (``ods.h5``, ``ods_iso.png``,
+    ``ods.gif``); all or nothing."""
     spec = load_system(system)
+    if frequency is not None:  # checked before anything is built
+        f_all = spec.frequencies
+        if not (np.isfinite(frequency) and f_all[0] * (1 - 1e-12) <= frequency <= f_all[-1] * (1 + 1e-12)):
+            raise InputError(f"--frequency {frequency:g} Hz: outside the system's lines {f_all[0]:g}–{f_all[-1]:g} Hz")
+        if load is not None and load not in [ld.name for ld in spec.loads]:
+            raise InputError(f"--load {load!r}: the system's loads are {', '.join(ld.name for ld in spec.loads)}")
     scene = scene_of(spec, progress)
     write_scene(scene, os.path.join(out, "scene.json"))
     names = ["scene.json", *draw_views(scene, out)]
     write_html(scene, os.path.join(out, "system_view.html"))
-    names += ["system_view.html", provenance.write(out, provenance.system_inputs(spec))]
+    names.append("system_view.html")
+    if frequency is not None:
+        shape = deflection(load_system(system), frequency, load, progress)
+        write_deflection(shape, os.path.join(out, "ods.h5"))
+        names += ["ods.h5", *draw_deflection(shape, out)]
+    names.append(provenance.write(out, provenance.system_inputs(spec)))
     lines = [f"wrote {out}/: {', '.join(names)}"]
     lines += [f"warning: {g} (uci run refuses this placement)" for g in gaps(scene)]
     if not gaps(scene):

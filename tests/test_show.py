@@ -100,3 +100,35 @@ def test_bad_show_requests_write_nothing(tmp_path, capsys):
     p.write_text(COARSE.format(start=1.0).replace('model = "link_arm"', 'model = "link_arms"'))
     assert main(["show", str(p), "--out", str(out), "--no-progress"]) == 2
     assert "link_arms" in capsys.readouterr().err and not out.exists()
+
+
+def test_the_deflection_shape_moves_each_interface_as_the_coupled_rigid_body(coarse, tmp_path):
+    """uci show --frequency: the arm's mesh displacement recovered from its reduced coordinates (Eq 4.8/4.9)
+    equals, at its interface nodes, the rigid-body motion of the coupled interface DOFs (1e-9); the files
+    are written; a frequency outside the system's lines or an unknown load is refused with nothing written."""
+    from components.fe.interfaces import rigid_modes
+    from components.parts import link_arm
+    from orchestrator.scene import deflection
+    from orchestrator.system import load_system
+
+    spec = load_system(str(coarse))
+    shape = deflection(spec, 103.0, "x", progress=False)
+    arm = shape["components"]["arm"]
+    sub, _ = link_arm.substructure(spec.components["arm"].parameters, "arm")
+    R = spec.components["arm"].placement.R
+    where = {int(v): k for k, v in enumerate(arm["nodes"])}
+    for i, iface in enumerate(sub.interfaces):
+        common = [int(n) for n in iface.nodes if int(n) in where]
+        assert len(common) > 10
+        local = rigid_modes(sub.model.nodes[common], iface.ref_point, iface.axes) @ arm["q_b"][6 * i:6 * i + 6]
+        expected = local.reshape(-1, 3) @ R.T
+        got = arm["displacement"][[where[n] for n in common]]
+        assert np.abs(got - expected).max() <= 1e-9 * np.abs(expected).max(), iface.name
+    assert not arm["rigid"] and shape["components"]["bushing1"]["rigid"]
+    out = tmp_path / "ods"
+    assert main(["show", str(coarse), "--out", str(out), "--frequency", "103", "--no-progress"]) == 0
+    assert {"ods.h5", "ods_iso.png", "ods.gif"} <= {p.name for p in out.iterdir()}
+    for bad, message in ((["--frequency", "900"], "outside the system's lines 1–498 Hz"),
+                         (["--frequency", "100", "--load", "z"], "--load 'z': the system's loads are x, y")):
+        assert main(["show", str(coarse), "--out", str(tmp_path / "bad"), "--no-progress", *bad]) == 2
+        assert not (tmp_path / "bad").exists()

@@ -181,11 +181,13 @@ def revolved_box_union_mesh(boxes: list[tuple], h, holes=(), refine=()) -> MeshD
 @dataclass
 class Surface:
     """A part's outer surface for viewing, in its own frame: ``points`` (n, 3) [m], ``triangles`` (k, 3)
-    indices, and ``loads`` {load case: (application point (3,), unit direction (3,))}."""
+    indices, ``loads`` {load case: (application point (3,), unit direction (3,))} and, for a surface of an FE
+    mesh, ``vertices``: each point's vertex index in that mesh (its displacement DOFs 3v … 3v + 2)."""
 
     points: np.ndarray
     triangles: np.ndarray
     loads: dict = field(default_factory=dict)
+    vertices: np.ndarray | None = None
 
 
 def outer_surface(mesh: skfem.Mesh, loads: dict | None = None) -> Surface:
@@ -205,7 +207,7 @@ def outer_surface(mesh: skfem.Mesh, loads: dict | None = None) -> Surface:
     angle = np.arctan2(np.einsum("fkd,fd->fk", rel, e2), np.einsum("fkd,fd->fk", rel, e1))
     q = np.take_along_axis(quads, np.argsort(angle, axis=1), axis=1)
     tri = np.concatenate([q[:, [0, 1, 2]], q[:, [0, 2, 3]]])
-    return Surface(pts, tri, dict(loads or {}))
+    return Surface(pts, tri, dict(loads or {}), used)
 
 
 def annulus_surface(inner_radius: float, outer_radius: float, length: float, n: int = 32) -> Surface:

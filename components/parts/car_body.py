@@ -160,17 +160,34 @@ def build(h=None, order: int = 2, d: CarBodyDesign | None = None, loss_factor: f
     return Substructure("car", model, ifaces)
 
 
+def _settings(p: dict):
+    """(design, mesh size, mode limit [Hz]) of checked parameters ``p``."""
+    d = design(p["design"])
+    ms = p["mesh_size"]
+    if ms is not None and not (isinstance(ms, (list, tuple)) and len(ms) == 3):
+        raise InputError(f"parameter mesh_size = {ms!r} must be three element sizes [m] (x, y, z)")
+    h = d.mesh_size if ms is None else tuple(number(v, "mesh_size") for v in ms)
+    return d, h, d.freq_limit if p["freq_limit"] is None else number(p["freq_limit"], "freq_limit")  # > 0
+
+
+def substructure(parameters: dict, name: str = "car") -> tuple[Substructure, float] | None:
+    """The body's FE substructure and mode limit [Hz] as :func:`make` reduces it; None for a design with a
+    cabin, whose reduction carries the air (the structure's own coordinates are not kept)."""
+    where = f"component {name!r}"
+    p = take(parameters, PARAMETERS, where)
+    try:
+        d, h, limit = _settings(p)
+        return None if d.cabin else (build(h=h, d=d, loss_factor=float(p["loss_factor"])), limit)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
+
+
 def make(parameters: dict, name: str = "car"):
     """The CB-UCI reduced body (fixed-interface modes below ``freq_limit``)."""
     where = f"component {name!r}"
     p = take(parameters, PARAMETERS, where)
     try:
-        d = design(p["design"])
-        ms = p["mesh_size"]
-        if ms is not None and not (isinstance(ms, (list, tuple)) and len(ms) == 3):
-            raise InputError(f"parameter mesh_size = {ms!r} must be three element sizes [m] (x, y, z)")
-        h = d.mesh_size if ms is None else tuple(number(v, "mesh_size") for v in ms)
-        limit = d.freq_limit if p["freq_limit"] is None else number(p["freq_limit"], "freq_limit")  # > 0
+        d, h, limit = _settings(p)
         # with a cabin: the air in cavity modes to 1.5 × the structure's mode limit (2.25 × its validity):
         # ≤ 0.1 % truncation in p at a third of the modes' limit, ~1.5 % at the validity limit (docs/acoustics.md)
         if d.cabin:  # (refused before any FE work if there would be too many)

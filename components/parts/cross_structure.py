@@ -269,14 +269,19 @@ def _structure(h: float, e_rel: float, layout: str) -> CrossStructure:
     return build(h=h, e_rel=e_rel, layout=layout)
 
 
-def make(parameters: dict, name: str | None = None):
-    """One substructure ``part`` (sub1 … sub7), CB-UCI reduced: steel to 16 kHz, soft blocks to 2 kHz."""
+def substructure(parameters: dict, name: str | None = None) -> tuple[Substructure, float]:
+    """One part's FE substructure and the mode limit [Hz] it is reduced with (:func:`make`)."""
     p = take(parameters, PARAMETERS, f"component {name or parameters.get('part')!r}")
     if p["part"] not in PARTS:
         raise InputError(f"component {name!r}: part {p['part']!r}; the test structure has {', '.join(PARTS)}")
     layout = _check_layout(str(p["layout"]))
     sub = _structure(float(p["mesh_size"]), float(p["e_rel"]), layout).substructures[p["part"]]
-    return reduce_uci(sub, 2000.0 if p["part"] in SOFT else 16000.0, name or p["part"])
+    return sub, 2000.0 if p["part"] in SOFT else 16000.0
+
+
+def make(parameters: dict, name: str | None = None):
+    """One substructure ``part`` (sub1 … sub7), CB-UCI reduced: steel to 16 kHz, soft blocks to 2 kHz."""
+    return reduce_uci(*substructure(parameters, name), name or parameters.get("part"))
 
 
 def surface(parameters: dict, name: str | None = None) -> Surface:

@@ -207,14 +207,19 @@ def build(d: LinkArmDesign | None = None, h: float = 0.012, order: int = 2, knuc
     return Substructure("arm", model, ifaces, loads=loads)
 
 
-def make(parameters: dict, name: str = "arm"):
-    """The CB-UCI reduced arm (fixed-interface modes below ``freq_limit``, static load modes)."""
+def substructure(parameters: dict, name: str = "arm") -> tuple[Substructure, float]:
+    """The arm's FE substructure and the mode limit [Hz] it is reduced with (:func:`make`)."""
     p = take(parameters, PARAMETERS, f"component {name!r}")
     try:
         d = design(p["design"], p["geometry"])
     except InputError as exc:
         raise InputError(f"component {name!r}: {exc}") from None
-    return reduce_uci(build(d, h=p["mesh_size"], knuckle=bool(p["knuckle"])), p["freq_limit"], name)
+    return build(d, h=p["mesh_size"], knuckle=bool(p["knuckle"])), p["freq_limit"]
+
+
+def make(parameters: dict, name: str = "arm"):
+    """The CB-UCI reduced arm (fixed-interface modes below ``freq_limit``, static load modes)."""
+    return reduce_uci(*substructure(parameters, name), name)
 
 
 def surface(parameters: dict, name: str = "arm") -> Surface:
