@@ -120,7 +120,7 @@ def test_killed_sweep_resumes_to_identical_files(system_file, tmp_path):
     assert done.returncode == 0, done.stderr
     for name in ("sweep.csv", "sweep.h5", "sweep.png"):
         assert (out / name).read_bytes() == (tmp_path / "ref" / name).read_bytes(), name
-    assert sorted(p.name for p in out.iterdir()) == [".sweep", "sweep.csv", "sweep.h5", "sweep.png"]
+    assert sorted(p.name for p in out.iterdir()) == [".sweep", "provenance.json", "sweep.csv", "sweep.h5", "sweep.png"]
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")

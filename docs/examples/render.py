@@ -1,4 +1,5 @@
-"""Execute every example (coarse settings) and render it to docs/examples/html/NAME.html:
+"""Execute every example (coarse settings) and render it to docs/examples/html/NAME.html (nbconvert's basic
+template: the cells and their outputs, no page styling):
 
     python docs/examples/render.py [NAME.py ...]
 
@@ -32,7 +33,7 @@ def main(names) -> None:
     os.makedirs(os.path.join(HERE, "html"), exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         for name in names or examples():
-            body, _ = HTMLExporter().from_notebook_node(execute(name, tmp))
+            body, _ = HTMLExporter(template_name="basic").from_notebook_node(execute(name, tmp))
             path = os.path.join(HERE, "html", name[:-3] + ".html")
             with open(path, "w", encoding="utf-8") as fh:
                 fh.write(body)
