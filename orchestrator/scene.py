@@ -118,6 +118,20 @@ PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#7f7f7f", "#b
 VIEWS = {"iso": (25.0, -60.0), "top": (90.0, -90.0), "side": (0.0, -90.0)}  # (elevation, azimuth) [deg]
 
 
+def _frame(ax, lo, hi, margin: float, view) -> None:
+    """A 3D axes around the box lo … hi in true proportions (a thin direction kept at ≥ 10 % of the largest),
+    labelled in m, seen from ``view`` = (elevation, azimuth) [deg]."""
+    size = float(np.max(hi - lo)) or 1.0
+    centre, half = 0.5 * (lo + hi), np.maximum(0.5 * (hi - lo), 0.1 * size) * margin
+    for setter, k in ((ax.set_xlim, 0), (ax.set_ylim, 1), (ax.set_zlim, 2)):
+        setter(centre[k] - half[k], centre[k] + half[k])
+    ax.set_box_aspect(tuple(half / half.max()))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.view_init(*view)
+
+
 def draw_views(scene: dict, out: str) -> list[str]:
     """PNG views ``view_iso.png``, ``view_top.png``, ``view_side.png``: the surfaces, the interface points with
     their axes (x red, y green, z blue), the connections (a gap in red, labelled) and the loads (arrows)."""
@@ -157,14 +171,7 @@ def draw_views(scene: dict, out: str) -> list[str]:
                 ax.quiver(*p, *(2 * arrow * np.asarray(ld["direction"])), color="magenta", linewidth=2.0)
                 ax.text(*(p + 2.2 * arrow * np.asarray(ld["direction"])), f"load {ld['name']}", color="magenta",
                         fontsize=8)
-        centre, half = 0.5 * (lo + hi), np.maximum(0.5 * (hi - lo), 0.1 * size) * 1.1  # true proportions
-        for setter, k in ((ax.set_xlim, 0), (ax.set_ylim, 1), (ax.set_zlim, 2)):
-            setter(centre[k] - half[k], centre[k] + half[k])
-        ax.set_box_aspect(tuple(half / half.max()))
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.set_zlabel("z [m]")
-        ax.view_init(elev=elev, azim=azim)
+        _frame(ax, lo, hi, 1.1, (elev, azim))
         ax.set_title(f"{scene['system']}: {view} view (interface axes x red, y green, z blue; loads magenta)",
                      fontsize=9)
         ax.legend(loc="lower left", fontsize=7)
@@ -305,7 +312,6 @@ def draw_deflection(shape: dict, out: str, frames: int = 16) -> list[str]:
     cmap = plt.get_cmap("viridis")
     fig = plt.figure(figsize=(10, 7))
     ax = fig.add_subplot(projection="3d")
-    centre, half = 0.5 * (lo + hi), np.maximum(0.5 * (hi - lo), 0.1 * size) * 1.15
 
     def draw(phase):
         ax.cla()
@@ -318,13 +324,7 @@ def draw_deflection(shape: dict, out: str, frames: int = 16) -> list[str]:
             tri = np.asarray(c["triangles"])
             colour = cmap(norm(mags[n][tri].mean(axis=1)))
             ax.add_collection3d(Poly3DCollection(moved[tri], facecolors=colour, edgecolor="none"))
-        for setter, k in ((ax.set_xlim, 0), (ax.set_ylim, 1), (ax.set_zlim, 2)):
-            setter(centre[k] - half[k], centre[k] + half[k])
-        ax.set_box_aspect(tuple(half / half.max()))
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.set_zlabel("z [m]")
-        ax.view_init(*VIEWS["iso"])
+        _frame(ax, lo, hi, 1.15, VIEWS["iso"])
         ax.set_title(f"{shape['system']}: operating deflection at {shape['frequency_hz']:g} Hz, load "
                      f"{shape['load']} (×{scale:.3g})", fontsize=9)
 
