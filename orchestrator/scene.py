@@ -24,7 +24,7 @@ from components.parts import BUILTIN
 from components.reduction import reduce_uci
 
 from . import provenance
-from .io import all_or_nothing, save_figure
+from .io import all_or_nothing, save_figure, write_csv
 from .model import System, make_components
 from .plotting import pyplot
 from .system import load_system
@@ -355,6 +355,73 @@ def write_deflection(shape: dict, path: str) -> None:
             g = h.create_group(n)
             g.attrs["rigid_interface_motion_only"] = bool(c["rigid"])
             g["points_m"], g["displacement_m"], g["triangles"] = c["points"], c["displacement"], c["triangles"]
+
+
+def fixed_interface_modes(spec, component: str, count: int = 6) -> dict:
+    """The first ``count`` inner modes of a system's component as its reduction keeps them (interfaces held,
+    thesis Eq 4.2; with a static load-correction mode where the part has internal loads): per mode its
+    frequency [Hz] and its shape on the part's surface (mass-normalised, component frame placed as in the
+    system). Only a built-in part with ``substructure()`` has a mesh to show them on."""
+    if component not in spec.components:
+        raise InputError(f"component {component!r}: the system has {', '.join(spec.components)}")
+    c = spec.components[component]
+    module = BUILTIN.get(c.kind) if c.kind is not None else None
+    got = module.substructure(c.parameters, component) if hasattr(module, "substructure") else None
+    if got is None:
+        raise InputError(f"component {component!r} ({c.kind or 'a file or FMU'}): no FE mesh to show its modes on "
+                         "(the link arm, the ladder body and the test structure's parts have one)")
+    sub, limit = got
+    red = reduce_uci(sub, limit, component, keep_basis=True)
+    count = min(int(count), red.n_modes)
+    surf = outer_surface(sub.model.mesh)
+    pl = c.placement
+    shapes = []
+    for k in range(count):
+        q = np.zeros(red.n_dofs + red.n_modes)
+        q[red.n_dofs + k] = 1.0
+        shapes.append(red.displacement(q).real.reshape(-1, 3)[surf.vertices] @ pl.R.T)  # (real modes)
+    return {"system": spec.name, "component": component,
+            "frequency_hz": np.sqrt(np.maximum(red.omega2[:count], 0.0)) / (2 * np.pi),
+            "points": pl.position + surf.points @ pl.R.T, "triangles": surf.triangles, "shapes": shapes,
+            "vertices": surf.vertices, "interface_nodes": [i.nodes for i in sub.interfaces]}
+
+
+@all_or_nothing
+def modes(system: str, component: str, out: str, count: int = 6) -> list[str]:
+    """``uci modes SYSTEM COMPONENT --out DIR``: ``modes.csv`` (mode, frequency [Hz]) and ``modes.png`` (each
+    shape on the part's surface, coloured by its displacement magnitude)."""
+    from matplotlib.colors import Normalize
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    if isinstance(count, bool) or not 1 <= int(count) <= 48:
+        raise InputError(f"--count {count!r}: give 1 … 48 modes")
+    m = fixed_interface_modes(load_system(system), component, count)
+    write_csv(os.path.join(out, "modes.csv"), ["mode", "frequency_hz"],
+              [[k + 1, f"{f:.6g}"] for k, f in enumerate(m["frequency_hz"])])
+    plt = pyplot()
+    n = len(m["shapes"])
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    fig = plt.figure(figsize=(4.2 * cols, 3.6 * rows))
+    lo, hi = m["points"].min(axis=0), m["points"].max(axis=0)
+    size = float(np.max(hi - lo)) or 1.0
+    cmap = plt.get_cmap("viridis")
+    for k, shape in enumerate(m["shapes"]):
+        ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
+        mag = np.linalg.norm(shape, axis=1)
+        moved = m["points"] + 0.1 * size / (mag.max() or 1.0) * shape
+        norm = Normalize(0.0, mag.max() or 1.0)
+        tri = m["triangles"]
+        ax.add_collection3d(Poly3DCollection(moved[tri], facecolors=cmap(norm(mag[tri].mean(axis=1))), edgecolor="none"))
+        _frame(ax, lo, hi, 1.15, VIEWS["iso"])
+        ax.set_title(f"mode {k + 1}: {m['frequency_hz'][k]:.1f} Hz", fontsize=9)
+    fig.colorbar(plt.cm.ScalarMappable(norm=Normalize(0, 1), cmap=cmap), ax=fig.axes, shrink=0.5,
+                 label="|u| / max |u| (mass-normalised shape)")
+    fig.suptitle(f"{m['system']}: fixed-interface modes of {component} (interfaces held)", fontsize=10)
+    save_figure(fig, os.path.join(out, "modes.png"))
+    plt.close(fig)
+    return [f"wrote {out}/: modes.csv, modes.png",
+            f"{component}: " + ", ".join(f"{f:.1f}" for f in m["frequency_hz"]) + " Hz"]
 
 
 @all_or_nothing

@@ -175,7 +175,8 @@ NOT_A_ROUTE = {"cms-study": "the shipped test structure, verified against direct
                "clean": "computes nothing: removes what stopped runs left (tests/test_hostile_inputs.py)",
                "show": "computes no response: draws a system as placed, at the coupling's reference points "
                        "(tests/test_show.py)",
-               "report": "computes nothing: a page of an output folder's files (tests/test_report.py)"}
+               "report": "computes nothing: a page of an output folder's files (tests/test_report.py)",
+               "modes": "a built-in part's own reduction, shown (tests/test_show.py)"}
 
 
 def test_every_input_route_joins_the_route_matrix():

@@ -132,3 +132,30 @@ def test_the_deflection_shape_moves_each_interface_as_the_coupled_rigid_body(coa
                          (["--frequency", "100", "--load", "z"], "--load 'z': the system's loads are x, y")):
         assert main(["show", str(coarse), "--out", str(tmp_path / "bad"), "--no-progress", *bad]) == 2
         assert not (tmp_path / "bad").exists()
+
+
+def test_the_modes_of_a_part_are_its_reductions_modes_with_its_interfaces_held(coarse, tmp_path, capsys):
+    """uci modes: the frequencies are the cached reduction's inner modes (1e-9), each shape vanishes at the
+    interface nodes (fixed-interface modes) and not elsewhere; a part without a mesh or an unknown one is one
+    message with nothing written."""
+    import csv
+
+    from orchestrator.registry import make_builtin
+    from orchestrator.scene import fixed_interface_modes
+    from orchestrator.system import load_system
+
+    spec = load_system(str(coarse))
+    m = fixed_interface_modes(spec, "arm", 4)
+    cached = make_builtin("link_arm", spec.components["arm"].parameters, "arm")
+    f_cached = np.sqrt(cached.omega2[:4]) / (2 * np.pi)
+    assert np.allclose(m["frequency_hz"], f_cached, rtol=1e-9)
+    held = np.isin(m["vertices"], np.concatenate(m["interface_nodes"]))
+    assert held.sum() > 20
+    for shape in m["shapes"]:
+        assert np.abs(shape[held]).max() <= 1e-12 * np.abs(shape).max()
+    assert main(["modes", str(coarse), "arm", "--count", "4", "--out", str(tmp_path / "m")]) == 0
+    rows = list(csv.reader(open(tmp_path / "m" / "modes.csv")))
+    assert rows[0] == ["mode", "frequency_hz"] and np.allclose([float(r[1]) for r in rows[1:]], f_cached, rtol=1e-5)
+    for comp, message in (("bushing1", "no FE mesh to show its modes on"), ("wheel", "component 'wheel': the system has")):
+        assert main(["modes", str(coarse), comp, "--out", str(tmp_path / "bad")]) == 2
+        assert message in capsys.readouterr().err and not (tmp_path / "bad").exists()

@@ -25,12 +25,13 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     from . import (agreement, brake, build, bushing, check, clean, cms, export_ssp, main_job, optimise, orientation,
-                   report, rims, run, show, sweep, tpa, uncertainty, wrap)
+                   modes, report, rims, run, show, sweep, tpa, uncertainty,
+                   wrap)
 
     p = _Parser(prog="uci", description="Substructuring with undeformed coupling interfaces")
     sub = p.add_subparsers(dest="command", required=True)
-    for command in (cms, build, main_job, export_ssp, bushing, brake, rims, run, show, report, orientation, sweep,
-                    tpa, uncertainty, optimise, agreement, wrap, check, clean):
+    for command in (cms, build, main_job, export_ssp, bushing, brake, rims, run, show, modes, report, orientation,
+                    sweep, tpa, uncertainty, optimise, agreement, wrap, check, clean):
         command.add_parser(sub)
     return p
 
