@@ -292,6 +292,7 @@ def build_fmu(component, out_dir, name: str | None = None, native: bool = False,
     name = name or component.name
     identifier, cls = fmu_identifier(name)
     rec, variables = resource.records(component)
+    rec.update(resource.view_records(build))
     f_range = tuple(float(x) for x in rec["f_range"])
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -11,6 +11,8 @@ Anything else (an FMU proxy, the 3D bushing reference) is refused with a message
 from __future__ import annotations
 
 import json
+import tempfile
+import zipfile
 from dataclasses import asdict
 
 import numpy as np
@@ -18,12 +20,14 @@ import numpy as np
 from components.contract import interface_metadata
 from components.errors import InputError
 from components.formats.tables import TabulatedComponent
+from components.parts import BUILTIN
 from components.parts.bushing import Bushing
 from components.parts.bushing_reduced import MATRICES, ReducedBushing
 from components.reduction import ReducedModel
 
 from . import variables as V
-from .runtime import REDUCED_ARRAYS
+from .archive import check_archive
+from .runtime import REDUCED_ARRAYS, read_resource
 
 
 def expressible(component):
@@ -96,3 +100,41 @@ def records(component) -> tuple[dict, list]:
                         variants=rec["kind"] == "bushing")
     rec["variables"] = json.dumps([asdict(v) for v in variables])
     return rec, variables
+
+
+#: a component FMU's view surface stays small: at most this many triangles (~0.5 MB), else it carries none
+VIEW_TRIANGLES = 20_000
+
+
+def view_records(build: dict | None) -> dict:
+    """The records of a built-in part's light view surface (``view_points`` (n, 3) [m], ``view_triangles``
+    (k, 3), the part's own frame; :func:`components.parts` ``surface``) for its FMU, so that a system of FMUs
+    can be drawn too (``uci show``); none for another component or a surface over :data:`VIEW_TRIANGLES`."""
+    module = BUILTIN.get((build or {}).get("model"))
+    if module is None or not hasattr(module, "surface"):
+        return {}
+    s = module.surface(build["build"])
+    if len(s.triangles) > VIEW_TRIANGLES:
+        return {}
+    return {"view_points": np.asarray(s.points, float), "view_triangles": np.asarray(s.triangles, np.int64)}
+
+
+def view_surface(fmu_path: str):
+    """(points (n, 3), triangles (k, 3)) of a component FMU's view surface, or None where it carries none
+    (or is not one of ours); the resource is read within the archive limits (:mod:`fmus.archive`)."""
+    try:
+        with zipfile.ZipFile(fmu_path) as z:
+            infos = {i.filename: i for i in check_archive(z, str(fmu_path))}
+            if "resources/component.res" not in infos:
+                return None
+            with tempfile.TemporaryDirectory(prefix="uci_view_") as tmp:
+                z.extract(infos["resources/component.res"], tmp)
+                rec = read_resource(f"{tmp}/resources/component.res")
+    except (OSError, zipfile.BadZipFile, ValueError, InputError):
+        return None
+    pts, tri = rec.get("view_points"), rec.get("view_triangles")
+    if pts is None or tri is None or pts.ndim != 2 or pts.shape[1] != 3 or tri.ndim != 2 or tri.shape[1] != 3:
+        return None
+    if len(tri) > VIEW_TRIANGLES or (len(tri) and (tri.min() < 0 or tri.max() >= len(pts))) or not np.isfinite(pts).all():
+        return None
+    return pts, tri

@@ -278,6 +278,30 @@ class System:
         self.close()
 
 
+def use_fmus(spec, fmu_dir: str, system: str) -> None:
+    """Run a loaded system's built-in components through their FMUs in ``fmu_dir`` (``uci build --system``):
+    each must be there, match its pin and take the file's tunables."""
+    if not os.path.isdir(fmu_dir):
+        raise InputError(f"--fmus {fmu_dir}: no such folder (make it with uci build --system {system} --out DIR)")
+    builtin = [n for n, c in spec.components.items() if c.kind is not None]
+    missing = [n for n in builtin if not os.path.isfile(os.path.join(fmu_dir, f"{n}.fmu"))]
+    if missing:
+        raise InputError(f"--fmus {fmu_dir}: no {', '.join(f'{n}.fmu' for n in missing)} "
+                         f"(build them with uci build --system {system} --out {fmu_dir})")
+    from .pins import check_fmu_folder
+    from .registry import fmu_parameters
+
+    check_fmu_folder(fmu_dir)  # its SHA256SUMS, if it has one: every FMU there as built
+    for name in builtin:  # the FMU takes the file's tunables; a build parameter it cannot take is refused
+        c = spec.components[name]
+        path = os.path.join(fmu_dir, f"{name}.fmu")
+        if c.sha256 is not None:  # the system file pins the code that runs for this part
+            from .pins import check_pin
+
+            check_pin(c.sha256, path, f"{spec.path}: component {name!r} (--fmus {fmu_dir})")
+        c.kind, c.fmu, c.parameters = None, path, fmu_parameters(c, path, f"{spec.path}: --fmus {fmu_dir}")
+
+
 def make_components(spec, progress: bool = True) -> dict:
     """The components of a loaded system file (built-in kinds reduced side by side where the cache lacks
     them, FMUs, files), not yet coupled; on an error the ones made are closed."""
@@ -317,25 +341,7 @@ def build_system(system: str, progress: bool = True, fmu_dir: str | None = None,
         except InputError as exc:
             raise InputError(f"{spec.path}: component {spec.receiver!r}: ntf: {exc}") from None
     if fmu_dir is not None:
-        if not os.path.isdir(fmu_dir):
-            raise InputError(f"--fmus {fmu_dir}: no such folder (make it with uci build --system {system} --out DIR)")
-        builtin = [n for n, c in spec.components.items() if c.kind is not None]
-        missing = [n for n in builtin if not os.path.isfile(os.path.join(fmu_dir, f"{n}.fmu"))]
-        if missing:
-            raise InputError(f"--fmus {fmu_dir}: no {', '.join(f'{n}.fmu' for n in missing)} "
-                             f"(build them with uci build --system {system} --out {fmu_dir})")
-        from .pins import check_fmu_folder
-        from .registry import fmu_parameters
-
-        check_fmu_folder(fmu_dir)  # its SHA256SUMS, if it has one: every FMU there as built
-        for name in builtin:  # the FMU takes the file's tunables; a build parameter it cannot take is refused
-            c = spec.components[name]
-            path = os.path.join(fmu_dir, f"{name}.fmu")
-            if c.sha256 is not None:  # the system file pins the code that runs for this part
-                from .pins import check_pin
-
-                check_pin(c.sha256, path, f"{spec.path}: component {name!r} (--fmus {fmu_dir})")
-            c.kind, c.fmu, c.parameters = None, path, fmu_parameters(c, path, f"{spec.path}: --fmus {fmu_dir}")
+        use_fmus(spec, fmu_dir, system)
     comps = make_components(spec, progress)
     try:
         source = spec.components[spec.receiver].ntf

@@ -22,10 +22,11 @@ from components.fe.mesh import outer_surface
 from components.formats.atomic import atomic_path
 from components.parts import BUILTIN
 from components.reduction import reduce_uci
+from fmus.resource import view_surface
 
 from . import provenance
 from .io import all_or_nothing, save_figure, write_csv
-from .model import System, make_components
+from .model import System, make_components, use_fmus
 from .plotting import pyplot
 from .system import load_system
 
@@ -67,6 +68,9 @@ def _scene(spec, comps) -> dict:
             components[name] = {"kind": c.kind, "points": pl.position + s.points @ pl.R.T,
                                 "triangles": s.triangles, "glyph": False}
             local_loads[name] = {k: (pl.position + pl.R @ p, pl.R @ d) for k, (p, d) in s.loads.items()}
+        elif c.fmu is not None and view_surface(c.fmu) is not None:  # an FMU that carries its part's surface
+            pts, tri = view_surface(c.fmu)
+            components[name] = {"kind": "fmu", "points": pl.position + pts @ pl.R.T, "triangles": tri, "glyph": False}
         else:
             pts = np.array([interfaces[f"{name}.{i.name}"]["point"] for i in comps[name].interfaces])
             components[name] = {"kind": c.kind or ("fmu" if c.fmu else "file"), "points": pts,
@@ -426,11 +430,14 @@ def modes(system: str, component: str, out: str, count: int = 6) -> list[str]:
 
 @all_or_nothing
 def show(system: str, out: str, progress: bool = True, frequency: float | None = None,
-         load: str | None = None) -> list[str]:
+         load: str | None = None, fmu_dir: str | None = None) -> list[str]:
     """``uci show SYSTEM --out DIR [--frequency F [--load NAME]]``: ``scene.json``, the PNG views and
     ``system_view.html``; with ``frequency`` also the operating deflection shape (``ods.h5``, ``ods_iso.png``,
-    ``ods.gif``); all or nothing."""
+    ``ods.gif``); ``fmu_dir``: the built-in parts as their FMUs (drawn from the surface each carries); all or
+    nothing."""
     spec = load_system(system)
+    if fmu_dir is not None:
+        use_fmus(spec, fmu_dir, system)
     if frequency is not None:  # checked before anything is built
         f_all = spec.frequencies
         if not (np.isfinite(frequency) and f_all[0] * (1 - 1e-12) <= frequency <= f_all[-1] * (1 + 1e-12)):

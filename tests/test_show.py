@@ -159,3 +159,32 @@ def test_the_modes_of_a_part_are_its_reductions_modes_with_its_interfaces_held(c
     for comp, message in (("bushing1", "no FE mesh to show its modes on"), ("wheel", "component 'wheel': the system has")):
         assert main(["modes", str(coarse), comp, "--out", str(tmp_path / "bad")]) == 2
         assert message in capsys.readouterr().err and not (tmp_path / "bad").exists()
+
+
+def test_a_system_of_fmus_is_drawn_from_the_surfaces_they_carry(coarse, tmp_path):
+    """uci build puts a light surface of each built-in part into its FMU (≤ 20 000 triangles): uci show
+    --fmus draws the same scene as the in-process parts, and an FMU without one is a glyph."""
+    import zipfile
+
+    from fmus.resource import VIEW_TRIANGLES, view_surface
+
+    fmus = tmp_path / "fmus"
+    assert main(["build", "--system", str(coarse), "--out", str(fmus), "--no-progress"]) == 0
+    for n in ("arm", "bushing1", "bushing2", "car"):
+        pts, tri = view_surface(str(fmus / f"{n}.fmu"))
+        assert 0 < len(tri) <= VIEW_TRIANGLES and tri.max() < len(pts)
+        assert (fmus / f"{n}.fmu").stat().st_size < 2 * 2**20  # the view adds ~0.1 MB at most here
+    assert main(["show", str(coarse), "--fmus", str(fmus), "--out", str(tmp_path / "f"), "--no-progress"]) == 0
+    assert main(["show", str(coarse), "--out", str(tmp_path / "p"), "--no-progress"]) == 0
+    f, p = (json.loads((tmp_path / d / "scene.json").read_text()) for d in ("f", "p"))
+    for n in p["components"]:
+        assert f["components"][n]["kind"] == "fmu" and not f["components"][n]["glyph"]
+        assert np.allclose(f["components"][n]["points"], p["components"][n]["points"], rtol=0, atol=1e-12)
+    assert f["interfaces"] == p["interfaces"]
+    # an FMU without a readable view (here: no resource at all) gives none, and is drawn at its interfaces
+    bare = tmp_path / "bare.fmu"
+    with zipfile.ZipFile(fmus / "arm.fmu") as z, zipfile.ZipFile(bare, "w") as w:
+        for i in z.infolist():
+            if i.filename != "resources/component.res":
+                w.writestr(i, z.read(i))
+    assert view_surface(str(bare)) is None

@@ -10,5 +10,6 @@ def add_parser(sub) -> None:
     r.add_argument("--frequency", type=float, default=None, metavar="HZ",
                    help="also the operating deflection shape at this frequency: ods.h5, ods_iso.png, ods.gif")
     r.add_argument("--load", default=None, help="the load of the deflection shape (default: the system's first)")
+    options.fmus(r)
     options.progress(r)
-    r.set_defaults(func=lambda a: show(a.system, a.out, not a.no_progress, a.frequency, a.load))
+    r.set_defaults(func=lambda a: show(a.system, a.out, not a.no_progress, a.frequency, a.load, a.fmus))
