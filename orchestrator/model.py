@@ -22,7 +22,8 @@ from components.coupling import PLACEMENT_PARAMS, Coupling, Response, path_names
 from components.errors import InputError, UCIWarning
 from components.tpa import contributions
 
-from .registry import make_component, model_ntf, prebuild
+from .pins import check_fmu_folder, check_pin
+from .registry import fmu_parameters, make_component, model_ntf, prebuild
 from .system import ModelNTF, SystemSpec, load_system
 
 
@@ -288,16 +289,11 @@ def use_fmus(spec, fmu_dir: str, system: str) -> None:
     if missing:
         raise InputError(f"--fmus {fmu_dir}: no {', '.join(f'{n}.fmu' for n in missing)} "
                          f"(build them with uci build --system {system} --out {fmu_dir})")
-    from .pins import check_fmu_folder
-    from .registry import fmu_parameters
-
     check_fmu_folder(fmu_dir)  # its SHA256SUMS, if it has one: every FMU there as built
     for name in builtin:  # the FMU takes the file's tunables; a build parameter it cannot take is refused
         c = spec.components[name]
         path = os.path.join(fmu_dir, f"{name}.fmu")
         if c.sha256 is not None:  # the system file pins the code that runs for this part
-            from .pins import check_pin
-
             check_pin(c.sha256, path, f"{spec.path}: component {name!r} (--fmus {fmu_dir})")
         c.kind, c.fmu, c.parameters = None, path, fmu_parameters(c, path, f"{spec.path}: --fmus {fmu_dir}")
 
