@@ -11,6 +11,7 @@ Anything else (an FMU proxy, the 3D bushing reference) is refused with a message
 from __future__ import annotations
 
 import json
+import struct
 import tempfile
 import zipfile
 from dataclasses import asdict
@@ -130,9 +131,11 @@ def view_surface(fmu_path: str):
             with tempfile.TemporaryDirectory(prefix="uci_view_") as tmp:
                 z.extract(infos["resources/component.res"], tmp)
                 rec = read_resource(f"{tmp}/resources/component.res")
-    except (OSError, zipfile.BadZipFile, ValueError, InputError):
+    except (OSError, zipfile.BadZipFile, ValueError, InputError, struct.error):
         return None
     pts, tri = rec.get("view_points"), rec.get("view_triangles")
+    if not (isinstance(pts, np.ndarray) and isinstance(tri, np.ndarray)):
+        return None
     if pts is None or tri is None or pts.ndim != 2 or pts.shape[1] != 3 or tri.ndim != 2 or tri.shape[1] != 3:
         return None
     if len(tri) > VIEW_TRIANGLES or (len(tri) and (tri.min() < 0 or tri.max() >= len(pts))) or not np.isfinite(pts).all():

@@ -159,8 +159,9 @@ class Reduced(Kind):
         if value not in self.modes:
             a, nb = self.arrays, self.n
             found = evaluation.complex_modes(a["omega2"], a["Se_ii"])
-            self.modes[value] = None if found is None else (
-                found[0], a["Se_bi"] @ found[1], a["W_bi"] @ found[1], {k: found[1].T @ g[nb:] for k, g in self.loads.items()})
+            kept = {1.0: self.modes[1.0]} if 1.0 in self.modes else {}  # the resource's, and the latest: no more
+            self.modes = {**kept, value: None if found is None else (
+                found[0], a["Se_bi"] @ found[1], a["W_bi"] @ found[1], {k: found[1].T @ g[nb:] for k, g in self.loads.items()})}
         return self.modes[value]
 
     def kind_line(self, f):

@@ -14,6 +14,7 @@ import hashlib
 import importlib.util
 import json
 import os
+import tempfile
 
 from components.errors import InputError
 from components.formats import load_component, save_component
@@ -114,7 +115,8 @@ def publish(comp, path: str):
     entry's content: the first writer of a key wins and every process then uses its copy. (Two processes that
     reduce the same part at once can differ in the last digits — a worker's BLAS runs on one thread — and a
     run must not mix one process's copy with the other's.)"""
-    tmp = f"{path}.{os.getpid()}.new"
+    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".", suffix=".new", dir=os.path.dirname(path))
+    os.close(fd)  # unique per process and thread
     save_component(comp, tmp)
     try:
         os.link(tmp, path)  # atomic, and fails where the entry exists

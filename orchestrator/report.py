@@ -30,11 +30,26 @@ MAX_CSV_BYTES = 64 * 2**20  # a CSV larger than this is not read for the page
 
 
 def _read_csv(path: str):
+    """(header, rows) of a CSV file, (None, None) for a large or empty one; an unreadable one is refused."""
     if os.path.getsize(path) > MAX_CSV_BYTES:
         return None, None
-    with open(path, newline="", encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))
-    return (rows[0], rows[1:]) if rows else (None, None)
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(f"{path}: not a CSV table ({exc})") from None
+    return (rows[0], rows[1:]) if rows and rows[0] else (None, None)
+
+
+def _read_json(path: str) -> dict:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = json.load(fh)
+    except (UnicodeDecodeError, ValueError) as exc:
+        raise InputError(f"{path}: not a JSON file ({exc})") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: not a JSON object")
+    return data
 
 
 def _table(header, rows) -> str:
@@ -69,8 +84,10 @@ def write_report(folder: str) -> str:
     sections, figures = [], []
     scene_path = os.path.join(folder, "scene.json")
     if os.path.isfile(scene_path):
-        with open(scene_path) as fh:
-            figures.append(("system as placed", scene_figure(json.load(fh))))
+        try:
+            figures.append(("system as placed", scene_figure(_read_json(scene_path))))
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            raise InputError(f"{scene_path}: not a scene of uci show ({type(exc).__name__}: {exc})") from None
     tables = []
     for n in names:
         if not n.endswith(".csv"):
@@ -114,8 +131,7 @@ def _provenance(folder: str) -> str:
         own = provenance.versions()
         return ("<h2>provenance</h2><p>This folder has no provenance.json (the command that wrote it did not record "
                 "one). The report was made with:</p>" + _table(["package", "version"], list(own.items())))
-    with open(path) as fh:
-        rec = json.load(fh)
+    rec = _read_json(path)
     command = " ".join(str(a) for a in rec.get("command", []))
     return ("<h2>provenance</h2>" + f"<p>command: <code>{html.escape(command)}</code></p>"
             + _table(["package", "version"], [[str(k), str(v)] for k, v in rec.get("versions", {}).items()])

@@ -64,7 +64,7 @@ def _scene(spec, comps) -> dict:
             interfaces[f"{name}.{i.name}"] = {"point": pl.position + pl.R @ i.ref_point, "axes": pl.R @ i.axes}
         module = BUILTIN.get(c.kind) if c.kind is not None else None
         if module is not None and hasattr(module, "surface"):
-            s = module.surface(c.parameters, name)
+            s = module.surface(_build_parameters(module, c.parameters), name)
             components[name] = {"kind": c.kind, "points": pl.position + s.points @ pl.R.T,
                                 "triangles": s.triangles, "glyph": False}
             local_loads[name] = {k: (pl.position + pl.R @ p, pl.R @ d) for k, (p, d) in s.loads.items()}
@@ -91,6 +91,12 @@ def _scene(spec, comps) -> dict:
     every = np.vstack([c["points"] for c in components.values()])
     return {"system": spec.name, "components": components, "interfaces": interfaces, "connections": connections,
             "loads": loads, "bounds": np.array([every.min(axis=0), every.max(axis=0)])}
+
+
+def _build_parameters(module, parameters: dict) -> dict:
+    """The build parameters of a built-in kind's component (its tunables — loss_scale, a rubber's moduli —
+    are not the geometry's)."""
+    return {k: v for k, v in parameters.items() if k in module.PARAMETERS}
 
 
 def gaps(scene: dict, tol: float = GAP_TOL) -> list[str]:
@@ -267,10 +273,14 @@ def deflection(spec, f_hz: float, load: str | None = None, progress: bool = True
     try:
         for name, c in spec.components.items():
             module = BUILTIN.get(c.kind) if c.kind is not None else None
-            got = module.substructure(c.parameters, name) if hasattr(module, "substructure") else None
-            if got is not None:  # the same reduction, keeping its basis
+            got = (module.substructure(_build_parameters(module, c.parameters), name)
+                   if hasattr(module, "substructure") else None)
+            if got is not None:  # the same reduction, keeping its basis, with the file's tunables set as on it
+                tunables = {k: v for k, v in c.parameters.items() if k not in module.PARAMETERS}
                 comps[name].close()
                 comps[name] = reduce_uci(got[0], got[1], name, keep_basis=True)
+                if tunables:
+                    comps[name].set_parameters(tunables)
                 meshes[name] = got[0].model.mesh
         res = System(spec, comps, f_hz=np.array([f])).evaluate()
         out = {}
@@ -370,12 +380,15 @@ def fixed_interface_modes(spec, component: str, count: int = 6) -> dict:
         raise InputError(f"component {component!r}: the system has {', '.join(spec.components)}")
     c = spec.components[component]
     module = BUILTIN.get(c.kind) if c.kind is not None else None
-    got = module.substructure(c.parameters, component) if hasattr(module, "substructure") else None
+    got = (module.substructure(_build_parameters(module, c.parameters), component)
+           if hasattr(module, "substructure") else None)
     if got is None:
         raise InputError(f"component {component!r} ({c.kind or 'a file or FMU'}): no FE mesh to show its modes on "
                          "(the link arm, the ladder body and the test structure's parts have one)")
     sub, limit = got
     red = reduce_uci(sub, limit, component, keep_basis=True)
+    if red.n_modes == 0:
+        raise InputError(f"component {component!r}: its reduction keeps no inner modes")
     count = min(int(count), red.n_modes)
     surf = outer_surface(sub.model.mesh)
     pl = c.placement
@@ -450,7 +463,10 @@ def show(system: str, out: str, progress: bool = True, frequency: float | None =
     write_html(scene, os.path.join(out, "system_view.html"))
     names.append("system_view.html")
     if frequency is not None:
-        shape = deflection(load_system(system), frequency, load, progress)
+        shape_spec = load_system(system)  # (deflection takes its own copy: it drops the receiver's targets)
+        if fmu_dir is not None:
+            use_fmus(shape_spec, fmu_dir, system)
+        shape = deflection(shape_spec, frequency, load, progress)
         write_deflection(shape, os.path.join(out, "ods.h5"))
         names += ["ods.h5", *draw_deflection(shape, out)]
     names.append(provenance.write(out, provenance.system_inputs(spec)))

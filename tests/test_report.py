@@ -85,6 +85,15 @@ def test_bad_report_requests_are_refused_with_nothing_written(tmp_path, capsys):
     assert main(["report", str(tmp_path / "empty")]) == 2
     assert "no result files" in capsys.readouterr().err
     assert sorted(p.name for p in (tmp_path / "empty").iterdir()) == ["notes.txt"]
+    for name, data, message in (("scene.json", b"{not json", "scene.json: not a JSON file"),
+                                ("scene.json", b"[1, 2]", "scene.json: not a JSON object"),
+                                ("scene.json", b'{"components": 3}', "scene.json: not a scene of uci show"),
+                                ("power.csv", b"\xff\xfe\x00bad", "power.csv: not a CSV table")):
+        d = tmp_path / f"bad_{name}_{len(data)}"
+        d.mkdir()
+        (d / name).write_bytes(data)
+        assert main(["report", str(d)]) == 2, name
+        assert message in capsys.readouterr().err and not (d / "report.html").exists()
 
 
 def test_studies_write_their_report_and_provenance(run_folder, tmp_path):

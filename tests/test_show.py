@@ -188,3 +188,26 @@ def test_a_system_of_fmus_is_drawn_from_the_surfaces_they_carry(coarse, tmp_path
             if i.filename != "resources/component.res":
                 w.writestr(i, z.read(i))
     assert view_surface(str(bare)) is None
+
+
+def test_tunables_in_the_system_file_are_not_geometry(coarse, tmp_path):
+    """A system file that tunes a built-in part (the arm's loss_scale, a bushing's rubber) is drawn, and its
+    deflection shape is the tuned system's: the arm's interface motion equals the coupled solve's."""
+    from orchestrator.model import build_system
+    from orchestrator.scene import deflection
+    from orchestrator.system import load_system
+
+    text = coarse.read_text().replace("parameters = { mesh_size = 0.02 }", "parameters = { mesh_size = 0.02, loss_scale = 3.0 }")
+    text = text.replace("start = 1.0\nstop = 500.0", "start = 103.0\nstop = 103.0")
+    assert text.count("loss_scale = 3.0") == 1 and "stop = 103.0" in text
+    tuned = tmp_path / "tuned.toml"
+    tuned.write_text(text)
+    assert main(["show", str(tuned), "--out", str(tmp_path / "v"), "--no-progress"]) == 0
+    shape = deflection(load_system(str(tuned)), 103.0, "x", progress=False)
+    with build_system(str(tuned), progress=False) as m:
+        U = m.evaluate().response.motion("arm")[0, :, 0]
+    from components.coupling import interface_transform
+
+    pl = m.placements["arm"]
+    q_b = interface_transform(m.components["arm"].interfaces, pl.R) @ U
+    assert np.abs(shape["components"]["arm"]["q_b"] - q_b).max() <= 1e-8 * np.abs(q_b).max()

@@ -118,7 +118,7 @@ PROBES = 8  # random vectors that check stored complex modes (a fixed seed: the 
 def _complex_modes(path, arrays, comp):
     """The stored complex modes (μ, V), checked against the blocks: VᵀV = I and V diag(μ) Vᵀ =
     diag(ω²) + iS^η_ΛΛ on :data:`PROBES` fixed random vectors (O(m²) each, where the full products cost
-    O(m³)), to the tolerance :func:`components.evaluation.complex_modes` accepts."""
+    O(m³)), to the tolerance :func:`components.evaluation.complex_modes` accepts per entry (√m × it on a probe)."""
     m = comp.n_modes
     mu, V = arrays.get("cm_mu"), arrays.get("cm_V")
     if mu is None or V is None or comp.diagonal or mu.shape != (m,) or V.shape != (m, m):
@@ -130,7 +130,8 @@ def _complex_modes(path, arrays, comp):
     scale = np.abs(comp.omega2).max() + np.abs(comp.Se_ii).max()
     err_i = np.abs(V.T @ (V @ x) - x).max() / np.abs(x).max()
     err_a = np.abs(V @ (mu[:, None] * (V.T @ x)) - Ax).max() / (scale * np.abs(x).max())
-    if not (err_i < 1e-7 and err_a < 1e-7):
+    tol = 1e-7 * np.sqrt(m)  # a probe sums m entries: √m × the entrywise tolerance the writer checked
+    if not (err_i < tol and err_a < tol):
         raise InputError(f"{path}: the complex modes 'cm_mu', 'cm_V' do not decompose the inner block "
                          f"(errors {err_i:.1e}, {err_a:.1e}); remove them to have them computed")
     return mu, V
