@@ -68,9 +68,9 @@ def _scene(spec, comps) -> dict:
             components[name] = {"kind": c.kind, "points": pl.position + s.points @ pl.R.T,
                                 "triangles": s.triangles, "glyph": False}
             local_loads[name] = {k: (pl.position + pl.R @ p, pl.R @ d) for k, (p, d) in s.loads.items()}
-        elif c.fmu is not None and view_surface(c.fmu) is not None:  # an FMU that carries its part's surface
-            pts, tri = view_surface(c.fmu)
-            components[name] = {"kind": "fmu", "points": pl.position + pts @ pl.R.T, "triangles": tri, "glyph": False}
+        elif (view := view_surface(c.fmu) if c.fmu is not None else None) is not None:  # an FMU with its surface
+            components[name] = {"kind": "fmu", "points": pl.position + view[0] @ pl.R.T, "triangles": view[1],
+                                "glyph": False}
         else:
             pts = np.array([interfaces[f"{name}.{i.name}"]["point"] for i in comps[name].interfaces])
             components[name] = {"kind": c.kind or ("fmu" if c.fmu else "file"), "points": pts,
@@ -471,8 +471,9 @@ def show(system: str, out: str, progress: bool = True, frequency: float | None =
         names += ["ods.h5", *draw_deflection(shape, out)]
     names.append(provenance.write(out, provenance.system_inputs(spec)))
     lines = [f"wrote {out}/: {', '.join(names)}"]
-    lines += [f"warning: {g} (uci run refuses this placement)" for g in gaps(scene)]
-    if not gaps(scene):
+    apart = gaps(scene)
+    lines += [f"warning: {g} (uci run refuses this placement)" for g in apart]
+    if not apart:
         lines.append(f"every connection's reference points meet (within {GAP_TOL:g} m)")
     return lines
 
