@@ -171,7 +171,8 @@ def shipped_parts(quick: bool = False) -> dict[str, tuple[str, dict]]:
 
     suspension, rims = load_system("suspension").components, load_system("rim_suspension").components
     parts = {p: ("cross_structure", {"part": p, **({"mesh_size": 0.02} if quick else {})}) for p in TEST_STRUCTURE_PARTS}
-    coarse = {"arm": {"mesh_size": 0.02}, "bushing": {"n_radial": 3}, "car": {"mesh_size": [0.17, 0.1, 0.03], "freq_limit": 500.0},
+    coarse = {"arm": {"mesh_size": 0.02}, "bushing": {"n_radial": 3},
+              "car": {"mesh_size": [0.17, 0.1, 0.03], "freq_limit": 500.0},  # the floor-panel body, its cabin
               "rim": {"n_theta": 16, "mesh_size": 0.04}, "tyre": {}}
     for name, spec in (("arm", suspension["arm"]), ("bushing", suspension["bushing1"]), ("car", suspension["car"]),
                        ("rim", rims["rim"]), ("tyre", rims["tyre"])):

@@ -67,8 +67,8 @@ def _spectrum_figure(name: str, header, rows, unit: str, log: bool):
         y = data[:, k]
         fig.add_trace(go.Scatter(x=data[:, 0].tolist(), y=(np.abs(y) if log else y).tolist(), mode="lines", name=col,
                                  hovertemplate=f"{col}<br>%{{x:g}} Hz<br>%{{y:.4g}} {unit}<extra></extra>"))
-    fig.update_layout(title=name, xaxis_title="frequency [Hz]", yaxis_title=f"[{unit}]" + (" (magnitude)" if log else ""),
-                      yaxis_type="log" if log else "linear", height=480)
+    fig.update_layout(title=name, xaxis_title="frequency [Hz]", height=480, yaxis_type="log" if log else "linear",
+                      yaxis_title=f"[{unit}]" + (" (magnitude)" if log else ""))
     return fig
 
 

@@ -203,8 +203,9 @@ def scene_figure(scene: dict):
     for name, c in scene["components"].items():
         pts, tri = np.asarray(c["points"]), np.asarray(c["triangles"], int)
         if c["glyph"] or len(tri) == 0:
-            traces.append(go.Scatter3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], mode="markers+text", text=[name] * len(pts),
-                                       marker={"size": 8, "symbol": "square"}, name=f"{name} (no mesh)"))
+            traces.append(go.Scatter3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], mode="markers+text",
+                                       text=[name] * len(pts), marker={"size": 8, "symbol": "square"},
+                                       name=f"{name} (no mesh)"))
         else:
             traces.append(go.Mesh3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], i=tri[:, 0], j=tri[:, 1], k=tri[:, 2],
                                     opacity=0.4, name=name, showlegend=True, hoverinfo="name",
@@ -231,8 +232,9 @@ def scene_figure(scene: dict):
         if ld["direction"] is not None:
             p, d = np.asarray(ld["point"]), np.asarray(ld["direction"])
             s = np.array([p, p + 2 * arrow * d])
-            traces.append(go.Scatter3d(x=s[:, 0], y=s[:, 1], z=s[:, 2], mode="lines+text", text=["", f"load {ld['name']}"],
-                                       line={"color": "magenta", "width": 6}, name=f"load {ld['name']}"))
+            traces.append(go.Scatter3d(x=s[:, 0], y=s[:, 1], z=s[:, 2], mode="lines+text",
+                                       text=["", f"load {ld['name']}"], line={"color": "magenta", "width": 6},
+                                       name=f"load {ld['name']}"))
     fig = go.Figure(traces)
     fig.update_layout(title=f"{scene['system']} as placed", scene={"aspectmode": "data", "xaxis_title": "x [m]",
                                                                    "yaxis_title": "y [m]", "zaxis_title": "z [m]"},
@@ -258,14 +260,8 @@ def deflection(spec, f_hz: float, load: str | None = None, progress: bool = True
     bodies the coupled interface DOFs say. Any other component (a bushing, the floor-panel body with its
     cabin, a file, an FMU) shows the translation of its interfaces' reference points (``rigid``: True).
     """
-    f_all = np.asarray(spec.frequencies, float)
-    f = float(f_hz)
-    if not (np.isfinite(f) and f_all[0] * (1 - 1e-12) <= f <= f_all[-1] * (1 + 1e-12)):
-        raise InputError(f"--frequency {f_hz!r} Hz: outside the system's lines {f_all[0]:g}–{f_all[-1]:g} Hz")
+    f, load = _shape_request(spec, f_hz, load)
     names = [ld.name for ld in spec.loads]
-    load = names[0] if load is None else load
-    if load not in names:
-        raise InputError(f"--load {load!r}: the system's loads are {', '.join(names)}")
     ld = spec.loads[names.index(load)]
     spec.components[spec.receiver].ntf = None  # (the shape needs no targets)
     comps = make_components(spec, progress)
@@ -305,6 +301,20 @@ def deflection(spec, f_hz: float, load: str | None = None, progress: bool = True
     finally:
         for c in comps.values():
             c.close()
+
+
+def _shape_request(spec, f_hz, load: str | None) -> tuple[float, str]:
+    """(frequency, load) of a deflection shape, checked: a frequency within the system's lines, one of its
+    loads (None: the first)."""
+    f_all = np.asarray(spec.frequencies, float)
+    f = float(f_hz)
+    if not (np.isfinite(f) and f_all[0] * (1 - 1e-12) <= f <= f_all[-1] * (1 + 1e-12)):
+        raise InputError(f"--frequency {f:g} Hz: outside the system's lines {f_all[0]:g}–{f_all[-1]:g} Hz")
+    names = [ld.name for ld in spec.loads]
+    load = names[0] if load is None else load
+    if load not in names:
+        raise InputError(f"--load {load!r}: the system's loads are {', '.join(names)}")
+    return f, load
 
 
 def draw_deflection(shape: dict, out: str, frames: int = 16) -> list[str]:
@@ -429,7 +439,8 @@ def modes(system: str, component: str, out: str, count: int = 6) -> list[str]:
         moved = m["points"] + 0.1 * size / (mag.max() or 1.0) * shape
         norm = Normalize(0.0, mag.max() or 1.0)
         tri = m["triangles"]
-        ax.add_collection3d(Poly3DCollection(moved[tri], facecolors=cmap(norm(mag[tri].mean(axis=1))), edgecolor="none"))
+        ax.add_collection3d(Poly3DCollection(moved[tri], facecolors=cmap(norm(mag[tri].mean(axis=1))),
+                                             edgecolor="none"))
         _frame(ax, lo, hi, 1.15, VIEWS["iso"])
         ax.set_title(f"mode {k + 1}: {m['frequency_hz'][k]:.1f} Hz", fontsize=9)
     fig.colorbar(plt.cm.ScalarMappable(norm=Normalize(0, 1), cmap=cmap), ax=fig.axes, shrink=0.5,
@@ -452,11 +463,7 @@ def show(system: str, out: str, progress: bool = True, frequency: float | None =
     if fmu_dir is not None:
         use_fmus(spec, fmu_dir, system)
     if frequency is not None:  # checked before anything is built
-        f_all = spec.frequencies
-        if not (np.isfinite(frequency) and f_all[0] * (1 - 1e-12) <= frequency <= f_all[-1] * (1 + 1e-12)):
-            raise InputError(f"--frequency {frequency:g} Hz: outside the system's lines {f_all[0]:g}–{f_all[-1]:g} Hz")
-        if load is not None and load not in [ld.name for ld in spec.loads]:
-            raise InputError(f"--load {load!r}: the system's loads are {', '.join(ld.name for ld in spec.loads)}")
+        _shape_request(spec, frequency, load)
     scene = scene_of(spec, progress)
     write_scene(scene, os.path.join(out, "scene.json"))
     names = ["scene.json", *draw_views(scene, out)]
