@@ -28,6 +28,9 @@ sys.path.insert(0, str(Path(__file__).parent))
 from regression import compare  # noqa: E402
 from report import report  # noqa: E402  (benchmarks/, the script's own folder)
 
+#: the system studied: the ladder body (the recorded results' system); its coupled solves are the default's
+SYSTEM = "suspension_ladder"
+
 
 def timed(cmd) -> float:
     t = time.perf_counter()
@@ -45,7 +48,7 @@ def condensed_vs_full() -> str:
     from orchestrator.studies import orientation
     from orchestrator.sweep import evaluate_points
 
-    model = build_system("suspension_ladder", progress=False)
+    model = build_system(SYSTEM, progress=False)
     pts, _ = orientation.points(model)
     times, res = {}, {}
     for condense in (True, False, True, False, True, False):
@@ -64,7 +67,7 @@ def output_stages() -> list[str]:
     from orchestrator.studies import orientation
     from orchestrator.sweep import evaluate_points
 
-    model = build_system("suspension_ladder", progress=False)
+    model = build_system(SYSTEM, progress=False)
     pts, labels = orientation.points(model)
     res, nominal = evaluate_points(model, pts), model.evaluate()
     timings = {}
@@ -80,13 +83,13 @@ def main() -> None:
     uci = [sys.executable, "-m", "orchestrator.cli"]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        t_in, out_in = timed(uci + ["orientation-study", "--out", str(tmp / "in"), "--no-progress"])
+        t_in, out_in = timed(uci + ["orientation-study", "--system", SYSTEM, "--out", str(tmp / "in"), "--no-progress"])
         lines = ["orientation study, 240 000 coupled solves (4 x 60 angles x 500 lines x 2 loads), end to end:",
                  f"  in-process components:                 {t_in:6.1f} s   ({out_in.splitlines()[1]})"]
         ref = (tmp / "in" / "orientation.csv").read_bytes()
         for kind, flag in (("pythonfmu", []), ("native", ["--native"])):
-            t_build, _ = timed(uci + ["build", "--system", "suspension_ladder", *flag, "--out", str(tmp / kind), "--no-progress"])
-            t_fmu, out_fmu = timed(uci + ["orientation-study", "--fmus", str(tmp / kind), "--out", str(tmp / f"o_{kind}"),
+            t_build, _ = timed(uci + ["build", "--system", SYSTEM, *flag, "--out", str(tmp / kind), "--no-progress"])
+            t_fmu, out_fmu = timed(uci + ["orientation-study", "--system", SYSTEM, "--fmus", str(tmp / kind), "--out", str(tmp / f"o_{kind}"),
                                           "--no-progress"])
             same = (tmp / f"o_{kind}" / "orientation.csv").read_bytes() == ref
             rel, _ = compare(tmp / f"o_{kind}" / "orientation.csv", tmp / "in" / "orientation.csv")
