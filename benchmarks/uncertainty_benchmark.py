@@ -1,4 +1,5 @@
-"""Monte Carlo on the suspension (its ladder-body variant, suspension_ladder): 10 000 samples × 500 lines × 2 loads, end to end (`uci uncertainty`,
+"""Monte Carlo on the suspension (its ladder-body variant, suspension_ladder): 10 000 samples × 500 lines × 2 loads,
+end to end (`uci uncertainty`,
 local processes, Latin hypercube), with the four bushing angles the orientation study turns sampled (±3°
 mounting tolerance) and the rubber of both bushings: G0 ±15 % (its static modulus) and the loss factor
 (``loss_scale``) ±20 %, the batch variation of the issue — eight parameters.
